@@ -1,0 +1,165 @@
+#pragma once
+// The scene: everything one run needs, resolved (every default filled in), in SI units
+// (m, s, kg, Pa) with angles in degrees. A scene is read from TOML (format_version = 1)
+// and validated against the schema declared in scene_schema.cpp; this header is the
+// typed result. Solver, geometry and apps read a Scene; only core parses TOML.
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+namespace embank {
+
+using Vec2d = std::array<double, 2>;
+
+struct MaterialSpec {
+  std::string name;
+  std::string model = "linear_elastic";  ///< registered material model name
+  double youngs_modulus = 0.0;           ///< E [Pa], > 0
+  double poisson_ratio = 0.0;            ///< nu, in (-1, 0.5)
+  double density = 0.0;                  ///< rho [kg/m3], > 0
+};
+
+enum class LatticeType { kHexagonal, kSquare };
+
+struct LatticeSpec {
+  double l0 = 0.0;                        ///< nearest-neighbour spacing [m], > 0
+  double re_ratio = 2.9;                  ///< influence radius re / l0, >= 1
+  LatticeType type = LatticeType::kHexagonal;
+};
+
+/// Simulation box. Particles leaving it stop the run. With periodic_x the x extent is
+/// also the period of the lateral periodic boundary.
+struct DomainSpec {
+  double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  ///< [m]
+  bool periodic_x = false;
+};
+
+/// A rectangle of soil filled with lattice sites, half-open [x_min, x_max) x [y_min, y_max).
+struct BodySpec {
+  std::string name;
+  std::string material;  ///< name of a MaterialSpec
+  double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  ///< [m]
+};
+
+enum class MotionType { kFixed, kRicker, kSine, kSweep, kTable };
+enum class MotionQuantity { kAcceleration, kVelocity, kDisplacement };
+
+/// Prescribed rigid translation of a wall along `direction` (normalised on load).
+///  fixed:  no motion.
+///  ricker: A (1 - 2 pi^2 f^2 (t - t0)^2) exp(-pi^2 f^2 (t - t0)^2), f = frequency (peak).
+///  sine:   A sin(2 pi f (t - t0)) for t0 <= t < t0 + duration (duration 0: forever).
+///  sweep:  A sin(2 pi (f (t-t0) + (f_end - f) (t-t0)^2 / (2 duration))), t0 <= t < t0+duration.
+///  table:  linear interpolation in (time, value) rows of `file`, zero outside.
+/// The value is the `quantity` (m/s2, m/s or m).
+struct MotionSpec {
+  MotionType type = MotionType::kFixed;
+  MotionQuantity quantity = MotionQuantity::kAcceleration;
+  Vec2d direction{1.0, 0.0};
+  double amplitude = 0.0;  ///< A, in units of the quantity
+  double frequency = 0.0;  ///< [Hz]
+  double t0 = 0.0;         ///< [s] delay
+  double f_end = 0.0;      ///< [Hz] sweep end frequency
+  double duration = 0.0;   ///< [s]
+  std::filesystem::path file;                      ///< table file (absolute after load)
+  std::vector<std::pair<double, double>> table;    ///< (t [s], value) rows, t increasing
+};
+
+/// A rectangle filled with wall particles (same lattice as the soil) that move rigidly.
+struct WallSpec {
+  std::string name;
+  std::string material;  ///< elastic constants of the wall particles' bonds
+  double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  ///< [m]
+  MotionSpec motion;
+};
+
+struct MonitorSpec {
+  std::string name;
+  Vec2d position{0.0, 0.0};  ///< [m]; snaps to the nearest soil particle
+};
+
+struct PhysicsSpec {
+  Vec2d gravity{0.0, -9.81};  ///< [m/s2]
+};
+
+/// Rayleigh damping: ratio h at frequencies f1 and f2. The mass-proportional part acts on
+/// the velocity relative to `reference_wall` (empty: the only moving wall, or absolute
+/// velocity when no wall moves); the stiffness-proportional part on the pair strain rate.
+struct DampingSpec {
+  double ratio = 0.0;   ///< h, in [0, 1)
+  double f1 = 1.0;      ///< [Hz], > 0
+  double f2 = 10.0;     ///< [Hz], > f1
+  std::string reference_wall;
+};
+
+/// Gravity with strong local (non-viscous, Cundall) damping until both ratios fall
+/// under their tolerances; then displacements are re-referenced to zero.
+struct GeostaticSpec {
+  bool enabled = false;
+  double local_damping = 0.8;        ///< Cundall's alpha, in (0, 1)
+  double force_tolerance = 1e-5;     ///< max |unbalanced force| / mean |m g|
+  double kinetic_tolerance = 1e-10;  ///< kinetic energy / |work of gravity|
+  int max_steps = 200000;
+};
+
+struct TimeSpec {
+  double duration = 0.0;        ///< [s] dynamic stage length, >= 0
+  std::optional<double> dt;     ///< [s] fixed step; nullopt = automatic
+  double courant = 0.2;         ///< C in dt = C l0 / c_P, in (0, 1]
+};
+
+struct OutputSpec {
+  double snapshot_interval = 0.0;  ///< [s] 0 = first and last state only
+  double history_interval = 0.0;   ///< [s] 0 = every step
+};
+
+struct Scene {
+  std::filesystem::path source;  ///< the file it was read from (may be empty)
+  int format_version = 1;
+  std::string title;
+  std::string description;
+  LatticeSpec lattice;
+  DomainSpec domain;
+  PhysicsSpec physics;
+  TimeSpec time;
+  DampingSpec damping;
+  GeostaticSpec geostatic;
+  OutputSpec output;
+  std::vector<MaterialSpec> materials;
+  std::vector<BodySpec> bodies;
+  std::vector<WallSpec> walls;
+  std::vector<MonitorSpec> monitors;
+
+  /// Index of a material by name, or -1.
+  int material_index(const std::string& name) const;
+};
+
+/// Reads and validates a scene file. Throws InputError (file, line, key path, expectation)
+/// for a missing file, a TOML syntax error, an unknown key, a wrong type, a value out of
+/// range, a missing required key, or an inconsistent reference (unknown material name...).
+Scene load_scene(const std::filesystem::path& file);
+
+/// Same from text; `source_name` is used in messages, `base_dir` resolves relative paths.
+Scene parse_scene(const std::string& text, const std::string& source_name,
+                  const std::filesystem::path& base_dir);
+
+/// Checks a Scene built in code (verification cases) against the same ranges and
+/// references as a parsed one. Throws InputError with the key path (line 0).
+void validate_scene(const Scene& scene);
+
+/// The fully resolved scene as JSON (every key, defaults filled), the same shape as the TOML.
+nlohmann::json scene_to_json(const Scene& scene);
+/// The fully resolved scene as TOML text that load_scene reads back to an equal Scene.
+std::string scene_to_toml(const Scene& scene);
+
+/// The documented schema: human-readable text, Markdown (docs/scene-format.md) and JSON.
+std::string scene_schema_text();
+std::string scene_schema_markdown();
+nlohmann::json scene_schema_json();
+
+}  // namespace embank

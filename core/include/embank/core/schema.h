@@ -1,0 +1,187 @@
+#pragma once
+// Data-driven schema for TOML input files. A Section lists Entries (one declaration per
+// key: type, default or required, range, unit, one-line doc); validate_toml_text() checks a
+// document against it and returns the resolved tree (every default filled in) as JSON with
+// the same shape as the TOML. The same validator serves trees built in code
+// (validate_tree), so ranges and references are declared once and checked on both paths.
+// The describe_* functions turn a schema into documentation. toml++ stays in schema.cpp.
+
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace embank::schema {
+
+enum class Type {
+  kFloat,           ///< TOML float or integer; stored as a JSON float; must be finite
+  kInt,             ///< TOML integer that fits a C++ int
+  kBool,
+  kString,
+  kEnum,            ///< string, one of Entry::choices
+  kFloatArray,      ///< array of exactly Entry::length floats (integers accepted)
+  kFloatOrKeyword,  ///< a float, or one of the strings in Entry::choices (e.g. "auto")
+  kTable,           ///< sub-table described by Entry::section; absent means all defaults
+  kTableArray,      ///< array of tables ([[key]]) each described by Entry::section
+};
+
+/// One side of a Range: a constant, or the value of a sibling key of the same table
+/// (e.g. x_max > x_min), which is compared after the whole table has been read.
+struct Bound {
+  double value = 0.0;
+  std::string sibling;  ///< non-empty: the bound is this key's resolved value
+  bool open = false;    ///< strict inequality
+};
+
+/// Allowed values of a number (each element for a float array). Empty: any finite value.
+struct Range {
+  std::optional<Bound> min;
+  std::optional<Bound> max;
+
+  bool empty() const { return !min && !max; }
+  /// "> 0", ">= 1", "in (-1, 0.5)", "in (0, 1]", "> x_min", "exactly 1"; "" when empty.
+  std::string describe() const;
+};
+
+Range gt(double v);
+Range ge(double v);
+Range lt(double v);
+Range le(double v);
+Range gt(std::string sibling);
+Range ge(std::string sibling);
+/// A two-sided range; `lo_open` / `hi_open` say whether each end is excluded.
+Range between(double lo, bool lo_open, double hi, bool hi_open);
+Range exactly(double v);
+
+struct Section;
+
+/// A declared key. Build with the factory functions below; the set_* modifiers add the
+/// cross checks that are part of the declaration.
+struct Entry {
+  std::string key;
+  Type type = Type::kFloat;
+  nlohmann::json default_value;  ///< null: required (ignored for tables and table arrays)
+  Range range;
+  std::string unit;  ///< SI unit, "-" for dimensionless numbers, "" for non-numbers
+  std::string doc;
+  std::vector<std::string> choices;  ///< kEnum values / kFloatOrKeyword keywords
+  std::size_t length = 0;            ///< kFloatArray length
+  const Section* section = nullptr;  ///< kTable / kTableArray layout
+  std::size_t min_items = 0;         ///< kTableArray: fewest elements allowed
+  bool unique = false;     ///< in a table array: the value differs between its elements
+  bool nonzero = false;    ///< kFloatArray: not all elements zero
+  bool gate = false;       ///< checked before the rest of its table (format_version)
+  std::string reference;   ///< kString: equals the `name` of an element of this root-level
+                           ///< table array; "" is accepted when the default is ""
+
+  bool required() const {
+    return default_value.is_null() && type != Type::kTable && type != Type::kTableArray;
+  }
+
+  Entry& set_unique() {
+    unique = true;
+    return *this;
+  }
+  Entry& set_nonzero() {
+    nonzero = true;
+    return *this;
+  }
+  Entry& set_gate() {
+    gate = true;
+    return *this;
+  }
+  Entry& set_reference(std::string table_array) {
+    reference = std::move(table_array);
+    return *this;
+  }
+};
+
+/// Pass as a default to declare a required key.
+inline const nlohmann::json kRequired = nullptr;
+
+Entry real(std::string key, nlohmann::json dflt, Range range, std::string unit, std::string doc);
+Entry integer(std::string key, nlohmann::json dflt, Range range, std::string unit,
+              std::string doc);
+Entry boolean(std::string key, nlohmann::json dflt, std::string doc);
+Entry text(std::string key, nlohmann::json dflt, std::string doc);
+Entry choice(std::string key, nlohmann::json dflt, std::vector<std::string> choices,
+             std::string doc);
+Entry reals(std::string key, std::size_t length, nlohmann::json dflt, Range range,
+            std::string unit, std::string doc);
+Entry real_or_keyword(std::string key, nlohmann::json dflt, std::vector<std::string> keywords,
+                      Range range, std::string unit, std::string doc);
+Entry table(std::string key, const Section& section, std::string doc);
+Entry tables(std::string key, const Section& section, std::size_t min_items, std::string doc);
+
+/// A key allowed by a Variant; `required` makes a key with a default required there, and
+/// `range` replaces the entry's range for that variant.
+struct VariantKey {
+  std::string key;
+  bool required = false;
+  std::optional<Range> range;
+};
+
+/// The keys allowed when the discriminator has the value `value` (besides the
+/// discriminator itself); keys of the section not listed are errors for this variant.
+struct Variant {
+  std::string value;
+  std::string doc;
+  std::vector<VariantKey> keys;
+};
+
+struct Section {
+  std::string doc;
+  std::vector<Entry> entries;
+  std::string discriminator;  ///< key of a kEnum entry that selects one of `variants`
+  std::vector<Variant> variants;
+
+  const Entry* find(std::string_view key) const;
+  const Variant* variant(std::string_view value) const;
+};
+
+/// A validated document.
+struct Resolved {
+  /// Every key allowed at its place, with defaults filled in: floats as JSON floats, a
+  /// kFloatOrKeyword as a float or its keyword, absent tables as objects, absent table
+  /// arrays as empty arrays. Keys a variant excludes are left out.
+  nlohmann::json value;
+  /// Line of each key path present in the input ("" is the root), 0 for trees built in code.
+  std::map<std::string, int> lines;
+
+  /// Line of `path` or of the nearest enclosing table present in the input.
+  int line_of(const std::string& path) const;
+};
+
+/// Parses TOML and validates it against `root`. Throws InputError naming `source_name`,
+/// the line, the key path (`walls[0].motion.frequency`) and what was expected, for a syntax
+/// error, an unknown or inapplicable key, a wrong type, a missing required key, a value out
+/// of range, a duplicate unique value, or a reference to a name that does not exist.
+Resolved validate_toml_text(const std::string& text, const std::string& source_name,
+                            const Section& root);
+
+/// Validates a tree built in code, shaped like the TOML (JSON objects for tables, arrays of
+/// objects for table arrays), with the same checks; messages carry line 0.
+Resolved validate_tree(const nlohmann::json& tree, const std::string& source_name,
+                       const Section& root);
+
+/// TOML text of a tree shaped like the TOML, written by toml++ (round-trip precision).
+std::string to_toml_text(const nlohmann::json& tree);
+
+/// Readable listing: per section its heading, doc, and one line per key (type, default,
+/// range, unit, doc), then the variants.
+std::string describe_text(const Section& root, const std::string& title);
+/// Markdown: `intro` verbatim, then one table per section.
+std::string describe_markdown(const Section& root, const std::string& title,
+                              const std::string& intro);
+/// Machine-readable form of the schema: the root section as {"doc", "keys": [...]}, with
+/// nested sections under each table entry's "section".
+nlohmann::json describe_json(const Section& root);
+
+/// "float", "integer", "array of 2 floats", ... as used in messages and documentation.
+std::string type_name(const Entry& entry);
+
+}  // namespace embank::schema

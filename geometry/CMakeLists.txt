@@ -1,0 +1,4 @@
+add_library(embank_geometry src/lattice.cpp)
+target_include_directories(embank_geometry PUBLIC include)
+target_link_libraries(embank_geometry PUBLIC embank_core PRIVATE embank_warnings)
+add_subdirectory(tests)

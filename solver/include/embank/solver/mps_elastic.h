@@ -1,0 +1,113 @@
+#pragma once
+// The elastic MPS solid of Yagi, Otsuka and Isobe (formulation.md; the paper's equation
+// numbers in brackets), with the consistency correction of docs/formulation.md:
+//
+//   weight                 w(r) = re/r - 1                                        (7)
+//   rotation-free pair     u_ij = r_ij - R(theta_ij) r0_ij, theta_ij = (theta_i + theta_j)/2
+//   pair strain            eps_ij = (u_ij (x) r_ij + r_ij (x) u_ij) / (2 |r_ij| |r0_ij|)  (3)
+//   smoothed vol. strain   th_i = d/n0 sum_j w_ij tr(eps_ij),  p_i = lambda' th_i        (4)
+//   force                  F_i = V [ d/n0 sum_j w (p_i + p_j) r_ij / (|r_ij||r0_ij|)     (5)
+//                                  + k 2 mu_ij 2d/n0 sum_j w eps_ij r_ij / (|r_ij||r0_ij|) ]  (6)
+//   spin                   I dw_i/dt = 1/2 sum_j r_ij x F_ij   (= -1/2 sum T_ij)     (9)-(12)
+//
+// kPaper uses k = 1, lambda' = lambda (the paper as written: 3/4 of the shear stiffness
+// in the continuum limit); kCorrected uses k = 4/3, lambda' = lambda - mu/3, which gives
+// Navier's operator mu lap u + (lambda + mu) grad div u and Hooke's stress for affine
+// fields (derivation in docs/formulation.md). n0 is the interior value of the lattice for
+// every particle, so every pair force is antisymmetric and momentum is conserved exactly.
+//
+// Stiffness-proportional Rayleigh damping is the same operator applied to the rate of
+// u_ij (beta * du_ij/dt added to u_ij), reported separately so that its dissipation
+// can be booked.
+
+#include <cstdint>
+#include <vector>
+
+#include "embank/solver/neighbors.h"
+#include "embank/solver/particles.h"
+
+namespace embank::solver {
+
+/// w(r) = re/r - 1 for 0 < r < re, else 0 (formulation (7)).
+inline double mps_weight(double r, double re) { return (r > 0.0 && r < re) ? re / r - 1.0 : 0.0; }
+
+enum class OperatorForm { kPaper, kCorrected };
+
+/// Elastic constants of one material, plane strain.
+struct ElasticConstants {
+  double lambda = 0.0;  ///< [Pa]
+  double mu = 0.0;      ///< [Pa]
+  static ElasticConstants from_young(double e, double nu) {
+    return {e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu))};
+  }
+};
+
+/// One directed bond i -> j of the initial configuration, with its constant coefficients.
+struct Bond {
+  double r0x = 0.0, r0y = 0.0;  ///< r0_ij = x0_j - x0_i (minimum image) [m]
+  double a = 0.0;               ///< d/n0 w_ij / |r0_ij|  [1/m]
+  double b = 0.0;               ///< k 2 mu_ij d/n0 w_ij / |r0_ij|^2  [Pa/m2]
+  std::int32_t j = 0;
+};
+
+/// Per-particle outputs of one force evaluation.
+struct ForceField {
+  std::vector<Vec2> force;       ///< elastic force [N/m]
+  std::vector<double> torque;    ///< elastic torque on the spin [N m/m]
+  std::vector<Vec2> force_damp;  ///< stiffness-proportional damping force (empty if beta = 0)
+  std::vector<double> torque_damp;
+  std::vector<double> vol_strain;  ///< th_i (elastic part)
+  std::vector<double> pressure;    ///< p_i = lambda' th_i (tension positive) [Pa]
+  std::vector<double> pressure_damp;
+};
+
+class MpsElasticOperator {
+ public:
+  /// Builds the bond list from the initial positions ps.x0: every pair closer than re.
+  /// `materials[ps.material[i]]` gives each particle's constants; a bond between two
+  /// materials uses the harmonic mean of their shear moduli (two half-bonds in series).
+  MpsElasticOperator(const ParticleSet& ps, const std::vector<ElasticConstants>& materials,
+                     double re, double n0, const PeriodicX& periodic,
+                     OperatorForm form = OperatorForm::kCorrected);
+
+  /// Forces and torques at the current state (x, theta) with damping of the rates
+  /// (v, omega) scaled by beta [s] (beta = 0 skips the damping terms entirely).
+  void compute(const ParticleSet& ps, double beta, ForceField& out) const;
+
+  /// Particle strain eps_i = d/n0 sum_j w_ij eps_ij (3 per particle: xx, yy, xy) and the
+  /// stress D : eps_i (4 per particle: xx, yy, xy, zz), plane strain, tension positive.
+  void strain_stress(const ParticleSet& ps, std::vector<double>& strain,
+                     std::vector<double>& stress) const;
+
+  /// Elastic energy of the bond network [J/m]: sum_i V_i (lambda'/2 th_i^2
+  /// + 1/4 sum_j b_ij (|u_ij|^2 + (u_ij . e_ij)^2)), whose gradient is the force above.
+  /// Summed in a fixed order (independent of the thread count).
+  double strain_energy(const ParticleSet& ps) const;
+  /// Each particle's share of strain_energy [J/m].
+  void particle_strain_energy(const ParticleSet& ps, std::vector<double>& energy) const;
+
+  const std::vector<std::int64_t>& offset() const { return offset_; }
+  const std::vector<Bond>& bonds() const { return bonds_; }
+  std::size_t bond_count() const { return bonds_.size(); }
+  double n0() const { return n0_; }
+  double re() const { return re_; }
+
+ private:
+  template <bool kPeriodic, bool kDamped>
+  void compute_impl(const ParticleSet& ps, double beta, ForceField& out) const;
+
+  std::vector<std::int64_t> offset_;  ///< CSR row starts, size n + 1
+  std::vector<Bond> bonds_;
+  std::vector<double> lambda_vol_;    ///< lambda' per particle
+  std::vector<double> lambda_;        ///< lambda per particle (stress output)
+  std::vector<double> mu_;            ///< mu per particle (stress output)
+  mutable std::vector<double> half_cos_, half_sin_;  ///< cos, sin of theta_i / 2 (scratch)
+  PeriodicX periodic_;
+  double re_ = 0.0, n0_ = 0.0;
+};
+
+/// Sums values[0..n) in fixed blocks, then the block sums in order: the same result for
+/// any number of threads.
+double deterministic_sum(const std::vector<double>& values);
+
+}  // namespace embank::solver
