@@ -1,7 +1,9 @@
 add_library(embank_solver
   src/particles.cpp
   src/neighbors.cpp
-  src/mps_elastic.cpp)
+  src/mps_elastic.cpp
+  src/motion.cpp
+  src/simulation.cpp)
 target_include_directories(embank_solver PUBLIC include)
 target_link_libraries(embank_solver
   PUBLIC embank_core embank_geometry Eigen3::Eigen OpenMP::OpenMP_CXX

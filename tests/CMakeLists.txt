@@ -1,1 +1,14 @@
+# End-to-end tests of the command line and the quick verification table.
+set(EMBANK_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+foreach(case run_json unstable_exit1 bad_scene_exit2 missing_file_exit2 usage_exit2 check_json)
+  add_test(NAME cli.${case}
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:embank> ${EMBANK_TEST_DATA} ${case})
+  set_tests_properties(cli.${case} PROPERTIES LABELS unit ENVIRONMENT "OMP_NUM_THREADS=1")
+endforeach()
+
+# The coarsest resolution of every case against its stored regression value
+# (tests/data/verify_quick.json; regenerate with embank verify --all --quick --update-regression).
+add_test(NAME verify.quick COMMAND $<TARGET_FILE:embank> verify --all --quick --no-cache)
+set_tests_properties(verify.quick PROPERTIES LABELS verify ENVIRONMENT
+  "OMP_NUM_THREADS=1;EMBANK_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
 

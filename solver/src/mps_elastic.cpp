@@ -42,7 +42,7 @@ double deterministic_sum(const std::vector<double>& values) {
   const std::size_t n = values.size();
   const std::size_t nb = (n + kBlock - 1) / kBlock;
   std::vector<double> partial(nb, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t b = 0; b < nb; ++b) {
     double s = 0.0;
     const std::size_t end = std::min(n, (b + 1) * kBlock);
@@ -57,7 +57,7 @@ double deterministic_sum(const std::vector<double>& values) {
 MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
                                        const std::vector<ElasticConstants>& materials,
                                        double re, double n0, const PeriodicX& periodic,
-                                       OperatorForm form)
+                                       OperatorForm form, NumberDensity density)
     : periodic_(periodic), re_(re), n0_(n0) {
   const std::size_t n = ps.size();
   if (n0 <= 0.0) throw std::invalid_argument("MpsElasticOperator: n0 must be positive");
@@ -74,6 +74,19 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
   const NeighborRows rows = find_neighbors(ps.x0, re, periodic);
   offset_ = rows.offset;
   bonds_.resize(rows.index.size());
+  n0_i_.assign(n, n0);
+  if (density == NumberDensity::kParticle) {
+    for (std::size_t i = 0; i < n; ++i) {
+      double s = 0.0;
+      for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
+        const std::int32_t j = rows.index[static_cast<std::size_t>(q)];
+        s += mps_weight(std::hypot(periodic.wrap(ps.x0[j].x() - ps.x0[i].x()), ps.x0[j].y() - ps.x0[i].y()), re);
+      }
+      n0_i_[i] = s > 0.0 ? s : n0;
+    }
+  }
+  d_over_n0_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) d_over_n0_[i] = kDim / n0_i_[i];
   for (std::size_t i = 0; i < n; ++i) {
     for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
       const std::int32_t j = rows.index[static_cast<std::size_t>(q)];
@@ -86,8 +99,12 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
       const double mu_ij = (mu_[i] > 0.0 && mu_[j] > 0.0)
                                ? 2.0 * mu_[i] * mu_[j] / (mu_[i] + mu_[j])
                                : 0.0;
-      b.a = kDim / n0 * w / r0;
-      b.b = k * 2.0 * mu_ij * kDim / n0 * w / (r0 * r0);
+      // The deviatoric pair term keeps the interior n0 in both modes: it is a pair
+      // potential whose missing pairs at a free surface are the surface's physics, and
+      // normalising it per particle over-stiffens surfaces (docs/formulation.md).
+      const double d_over_n0_ij = kDim / n0;
+      b.a = w / r0;
+      b.b = k * 2.0 * mu_ij * d_over_n0_ij * w / (r0 * r0);
     }
   }
   half_cos_.resize(n);
@@ -127,7 +144,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
   double* hc = half_cos_.data();
   double* hs = half_sin_.data();
 
-#pragma omp parallel
+#pragma omp parallel if (n >= kParallelMin)
   {
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < n; ++i) {
@@ -153,9 +170,10 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
           thd += b.a * (udx * k.ex + udy * k.ey);
         }
       }
-      out.vol_strain[i] = th;
-      out.pressure[i] = lambda_vol_[i] * th;
-      if constexpr (kDamped) out.pressure_damp[i] = beta * lambda_vol_[i] * thd;
+      const double dn = d_over_n0_[i];
+      out.vol_strain[i] = dn * th;
+      out.pressure[i] = dn * lambda_vol_[i] * dn * th;
+      if constexpr (kDamped) out.pressure_damp[i] = beta * dn * lambda_vol_[i] * dn * thd;
     }
 
     // Pass 2: forces (5)(6) and the spin torque (9)-(12).
@@ -213,7 +231,7 @@ void MpsElasticOperator::strain_stress(const ParticleSet& ps, std::vector<double
     half_cos_[i] = std::cos(0.5 * ps.theta[i]);
     half_sin_[i] = std::sin(0.5 * ps.theta[i]);
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     double exx = 0.0, eyy = 0.0, exy = 0.0;
     for (std::int64_t q = offset_[i]; q < offset_[i + 1]; ++q) {
@@ -230,6 +248,10 @@ void MpsElasticOperator::strain_stress(const ParticleSet& ps, std::vector<double
       eyy += b.a * k.uy * k.ey;
       exy += 0.5 * b.a * (k.ux * k.ey + k.uy * k.ex);
     }
+    const double dn = d_over_n0_[i];
+    exx *= dn;
+    eyy *= dn;
+    exy *= dn;
     const double tr = exx + eyy;
     strain[3 * i + 0] = exx;
     strain[3 * i + 1] = eyy;
@@ -255,7 +277,7 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps,
     half_cos_[i] = std::cos(0.5 * ps.theta[i]);
     half_sin_[i] = std::sin(0.5 * ps.theta[i]);
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     double th = 0.0, dev = 0.0;
     for (std::int64_t q = offset_[i]; q < offset_[i + 1]; ++q) {
@@ -271,6 +293,7 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps,
       th += b.a * ue;
       dev += b.b * (k.ux * k.ux + k.uy * k.uy + ue * ue);
     }
+    th *= d_over_n0_[i];
     e[i] = ps.volume[i] * (0.5 * lambda_vol_[i] * th * th + 0.25 * dev);
   }
 }

@@ -1,1 +1,1 @@
-embank_add_test(solver_tests SOURCES operator_test.cpp neighbors_test.cpp LIBS embank_solver LABELS unit)
+embank_add_test(solver_tests SOURCES operator_test.cpp neighbors_test.cpp simulation_test.cpp LIBS embank_solver LABELS unit)

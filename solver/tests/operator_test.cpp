@@ -183,12 +183,14 @@ INSTANTIATE_TEST_SUITE_P(
 
 // Random deformation and rotations of a free block: the pair forces are antisymmetric and
 // the spin torques balance the moments, so sum F = 0 and sum (x x F + tau) = 0.
-TEST(Operator, ForcesAndTorquesBalanceForAnyState) {
+class DensityModeTest : public ::testing::TestWithParam<NumberDensity> {};
+
+TEST_P(DensityModeTest, ForcesAndTorquesBalanceForAnyState) {
   Block b = make_block(LatticeType::kHexagonal, 14, 12);
   // Two materials to exercise mixed bonds.
   for (std::size_t i = 0; i < b.ps.size(); ++i) b.ps.material[i] = b.ps.x0[i].x() > 0 ? 1 : 0;
   MpsElasticOperator op(b.ps, {ElasticConstants{1.0, 1.0}, ElasticConstants{50.0, 20.0}}, b.re,
-                        b.n0, PeriodicX{});
+                        b.n0, PeriodicX{}, OperatorForm::kCorrected, GetParam());
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
   for (std::size_t i = 0; i < b.ps.size(); ++i) {
@@ -218,9 +220,10 @@ TEST(Operator, ForcesAndTorquesBalanceForAnyState) {
 
 // The force is minus the gradient of strain_energy (small displacements, where the
 // frozen-direction energy is exact to first order), for positions and rotations.
-TEST(Operator, ForceIsEnergyGradient) {
+TEST_P(DensityModeTest, ForceIsEnergyGradient) {
   Block b = make_block(LatticeType::kHexagonal, 10, 10);
-  MpsElasticOperator op(b.ps, {ElasticConstants{1.2, 0.8}}, b.re, b.n0, PeriodicX{});
+  MpsElasticOperator op(b.ps, {ElasticConstants{1.2, 0.8}}, b.re, b.n0, PeriodicX{},
+                        OperatorForm::kCorrected, GetParam());
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1e-5, 1e-5);
   for (std::size_t i = 0; i < b.ps.size(); ++i) {
@@ -245,6 +248,31 @@ TEST(Operator, ForceIsEnergyGradient) {
       EXPECT_NEAR(-grad, force, 1e-4 * ref) << "particle " << i << " dof " << c;
     }
   }
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, DensityModeTest,
+                         ::testing::Values(NumberDensity::kInterior, NumberDensity::kParticle));
+
+// With per-particle n0 a surface particle's smoothed volumetric strain is exact for a
+// uniform strain (the half neighbourhood's second moment is isotropic).
+TEST(Operator, ParticleNumberDensityMakesSurfaceVolumetricStrainExact) {
+  Block b = make_block(LatticeType::kHexagonal, 20, 20);
+  MpsElasticOperator op(b.ps, {ElasticConstants{1.0, 1.0}}, b.re, b.n0, PeriodicX{},
+                        OperatorForm::kCorrected, NumberDensity::kParticle);
+  const double s = 1e-6;
+  for (std::size_t i = 0; i < b.ps.size(); ++i) b.ps.x[i] = b.ps.x0[i] * (1.0 + s);
+  ForceField f;
+  op.compute(b.ps, 0.0, f);
+  double ymax = 0;
+  for (const auto& p : b.ps.x0) ymax = std::max(ymax, p.y());
+  int checked = 0;
+  for (std::size_t i = 0; i < b.ps.size(); ++i) {
+    // Top row, away from the corners.
+    if (std::abs(b.ps.x0[i].y() - ymax) > 1e-9 || std::abs(b.ps.x0[i].x()) > 4.0) continue;
+    EXPECT_NEAR(f.vol_strain[i] / (2 * s), 1.0, 1e-5);
+    ++checked;
+  }
+  EXPECT_GT(checked, 4);
 }
 
 // Uniform strain energy density equals 1/2 eps : C : eps for interior particles (the

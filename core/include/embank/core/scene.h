@@ -1,7 +1,7 @@
 #pragma once
 // The scene: everything one run needs, resolved (every default filled in), in SI units
 // (m, s, kg, Pa) with angles in degrees. A scene is read from TOML (format_version = 1)
-// and validated against the schema declared in scene_schema.cpp; this header is the
+// and validated against the schema declared in scene.cpp; this header is the
 // typed result. Solver, geometry and apps read a Scene; only core parses TOML.
 
 #include <array>
@@ -27,10 +27,16 @@ struct MaterialSpec {
 
 enum class LatticeType { kHexagonal, kSquare };
 
+/// Which n0 normalises the operators of a particle: the interior value of the lattice
+/// for all (the paper), or each particle's own initial number density (compensates the
+/// truncated neighbourhood at free surfaces; see docs/formulation.md).
+enum class NumberDensity { kInterior, kParticle };
+
 struct LatticeSpec {
   double l0 = 0.0;                        ///< nearest-neighbour spacing [m], > 0
   double re_ratio = 2.9;                  ///< influence radius re / l0, >= 1
   LatticeType type = LatticeType::kHexagonal;
+  NumberDensity n0 = NumberDensity::kParticle;
 };
 
 /// Simulation box. Particles leaving it stop the run. With periodic_x the x extent is

@@ -1,16 +1,26 @@
 #pragma once
-// Data-driven schema for TOML input files. A Section lists Entries (one declaration per
-// key: type, default or required, range, unit, one-line doc); validate_toml_text() checks a
-// document against it and returns the resolved tree (every default filled in) as JSON with
-// the same shape as the TOML. The same validator serves trees built in code
-// (validate_tree), so ranges and references are declared once and checked on both paths.
-// The describe_* functions turn a schema into documentation. toml++ stays in schema.cpp.
+// Data-driven schema for TOML input files. A Section lists Entries, one declaration per key
+// (type, default or required, range, unit, one-line doc, and declarative cross checks:
+// unique, reference, non-zero, sibling bounds such as x_max > x_min); adding a key is adding
+// one Entry. validate_toml_text() checks a document against the root Section and returns
+// the resolved tree (every default filled in) as JSON with the same shape as the TOML. Trees
+// built in code go through the same validator (validate_tree), so ranges and references are
+// declared once and checked on both paths. The describe_* functions turn a schema into
+// documentation. toml++ stays in schema.cpp.
+//
+// Order of the checks in each table, which decides the error reported first: gate entries
+// and the discriminator; unknown keys and keys the variant excludes (the earliest in the
+// file); types and missing required keys, in declaration order; ranges (sibling bounds see
+// the whole table, defaults included); then sub-tables and table arrays in declaration
+// order, with min_items and uniqueness per array. References are checked last, on the
+// whole tree.
 
 #include <cstddef>
 #include <map>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -18,8 +28,8 @@
 namespace embank::schema {
 
 enum class Type {
-  kFloat,           ///< TOML float or integer; stored as a JSON float; must be finite
-  kInt,             ///< TOML integer that fits a C++ int
+  kFloat,  ///< TOML float or integer; stored as a JSON float; must be finite
+  kInt,    ///< TOML integer that fits a C++ int
   kBool,
   kString,
   kEnum,            ///< string, one of Entry::choices
@@ -39,8 +49,8 @@ struct Bound {
 
 /// Allowed values of a number (each element for a float array). Empty: any finite value.
 struct Range {
-  std::optional<Bound> min;
-  std::optional<Bound> max;
+  std::optional<Bound> min{};
+  std::optional<Bound> max{};
 
   bool empty() const { return !min && !max; }
   /// "> 0", ">= 1", "in (-1, 0.5)", "in (0, 1]", "> x_min", "exactly 1"; "" when empty.
@@ -72,11 +82,11 @@ struct Entry {
   std::size_t length = 0;            ///< kFloatArray length
   const Section* section = nullptr;  ///< kTable / kTableArray layout
   std::size_t min_items = 0;         ///< kTableArray: fewest elements allowed
-  bool unique = false;     ///< in a table array: the value differs between its elements
-  bool nonzero = false;    ///< kFloatArray: not all elements zero
-  bool gate = false;       ///< checked before the rest of its table (format_version)
-  std::string reference;   ///< kString: equals the `name` of an element of this root-level
-                           ///< table array; "" is accepted when the default is ""
+  bool unique = false;               ///< in a table array: the value differs between its elements
+  bool nonzero = false;              ///< kFloatArray: not all elements zero
+  bool gate = false;                 ///< checked before the rest of its table (format_version)
+  std::string reference;  ///< kString: equals the `name` of an element of this root-level
+                          ///< table array; "" is accepted when the default is ""
 
   bool required() const {
     return default_value.is_null() && type != Type::kTable && type != Type::kTableArray;
@@ -100,18 +110,17 @@ struct Entry {
   }
 };
 
-/// Pass as a default to declare a required key.
-inline const nlohmann::json kRequired = nullptr;
+/// Pass as a default to declare a required key (it converts to a JSON null).
+inline constexpr std::nullptr_t kRequired = nullptr;
 
 Entry real(std::string key, nlohmann::json dflt, Range range, std::string unit, std::string doc);
-Entry integer(std::string key, nlohmann::json dflt, Range range, std::string unit,
-              std::string doc);
+Entry integer(std::string key, nlohmann::json dflt, Range range, std::string unit, std::string doc);
 Entry boolean(std::string key, nlohmann::json dflt, std::string doc);
 Entry text(std::string key, nlohmann::json dflt, std::string doc);
 Entry choice(std::string key, nlohmann::json dflt, std::vector<std::string> choices,
              std::string doc);
-Entry reals(std::string key, std::size_t length, nlohmann::json dflt, Range range,
-            std::string unit, std::string doc);
+Entry reals(std::string key, std::size_t length, nlohmann::json dflt, Range range, std::string unit,
+            std::string doc);
 Entry real_or_keyword(std::string key, nlohmann::json dflt, std::vector<std::string> keywords,
                       Range range, std::string unit, std::string doc);
 Entry table(std::string key, const Section& section, std::string doc);
@@ -120,24 +129,24 @@ Entry tables(std::string key, const Section& section, std::size_t min_items, std
 /// A key allowed by a Variant; `required` makes a key with a default required there, and
 /// `range` replaces the entry's range for that variant.
 struct VariantKey {
-  std::string key;
+  std::string key{};
   bool required = false;
-  std::optional<Range> range;
+  std::optional<Range> range{};
 };
 
 /// The keys allowed when the discriminator has the value `value` (besides the
 /// discriminator itself); keys of the section not listed are errors for this variant.
 struct Variant {
-  std::string value;
-  std::string doc;
-  std::vector<VariantKey> keys;
+  std::string value{};
+  std::string doc{};
+  std::vector<VariantKey> keys{};
 };
 
 struct Section {
-  std::string doc;
-  std::vector<Entry> entries;
-  std::string discriminator;  ///< key of a kEnum entry that selects one of `variants`
-  std::vector<Variant> variants;
+  std::string doc{};
+  std::vector<Entry> entries{};
+  std::string discriminator{};  ///< key of a kEnum entry that selects one of `variants`
+  std::vector<Variant> variants{};
 
   const Entry* find(std::string_view key) const;
   const Variant* variant(std::string_view value) const;
@@ -174,7 +183,8 @@ std::string to_toml_text(const nlohmann::json& tree);
 /// Readable listing: per section its heading, doc, and one line per key (type, default,
 /// range, unit, doc), then the variants.
 std::string describe_text(const Section& root, const std::string& title);
-/// Markdown: `intro` verbatim, then one table per section.
+/// Markdown: `# title`, `intro` verbatim, then per section a heading, its doc and a table
+/// of its keys, and for a section with variants a table of the keys each variant allows.
 std::string describe_markdown(const Section& root, const std::string& title,
                               const std::string& intro);
 /// Machine-readable form of the schema: the root section as {"doc", "keys": [...]}, with

@@ -5,16 +5,18 @@
 //   weight                 w(r) = re/r - 1                                        (7)
 //   rotation-free pair     u_ij = r_ij - R(theta_ij) r0_ij, theta_ij = (theta_i + theta_j)/2
 //   pair strain            eps_ij = (u_ij (x) r_ij + r_ij (x) u_ij) / (2 |r_ij| |r0_ij|)  (3)
-//   smoothed vol. strain   th_i = d/n0 sum_j w_ij tr(eps_ij),  p_i = lambda' th_i        (4)
-//   force                  F_i = V [ d/n0 sum_j w (p_i + p_j) r_ij / (|r_ij||r0_ij|)     (5)
+//   smoothed vol. strain   th_i = d/n0_i sum_j w_ij tr(eps_ij),  p_i = lambda' th_i      (4)
+//   force                  F_i = V [ sum_j w (d/n0_i p_i + d/n0_j p_j) r_ij / (|r_ij||r0_ij|)   (5)
 //                                  + k 2 mu_ij 2d/n0 sum_j w eps_ij r_ij / (|r_ij||r0_ij|) ]  (6)
 //   spin                   I dw_i/dt = 1/2 sum_j r_ij x F_ij   (= -1/2 sum T_ij)     (9)-(12)
 //
 // kPaper uses k = 1, lambda' = lambda (the paper as written: 3/4 of the shear stiffness
 // in the continuum limit); kCorrected uses k = 4/3, lambda' = lambda - mu/3, which gives
 // Navier's operator mu lap u + (lambda + mu) grad div u and Hooke's stress for affine
-// fields (derivation in docs/formulation.md). n0 is the interior value of the lattice for
-// every particle, so every pair force is antisymmetric and momentum is conserved exactly.
+// fields (derivation in docs/formulation.md). n0_i in (4)(5) is either the interior value
+// of the lattice for every particle (the paper) or each particle's own initial number
+// density; (6) always uses the interior n0. Both keep every pair force antisymmetric
+// (momentum is conserved exactly) and the force the gradient of strain_energy.
 //
 // Stiffness-proportional Rayleigh damping is the same operator applied to the rate of
 // u_ij (beta * du_ij/dt added to u_ij), reported separately so that its dissipation
@@ -23,10 +25,15 @@
 #include <cstdint>
 #include <vector>
 
+#include "embank/core/scene.h"
 #include "embank/solver/neighbors.h"
 #include "embank/solver/particles.h"
 
 namespace embank::solver {
+
+/// Below this many particles the loops run on one thread: the fork/join of a parallel
+/// region costs more than the work. Results do not depend on it (gather, fixed-order sums).
+constexpr std::int64_t kParallelMin = 2048;
 
 /// w(r) = re/r - 1 for 0 < r < re, else 0 (formulation (7)).
 inline double mps_weight(double r, double re) { return (r > 0.0 && r < re) ? re / r - 1.0 : 0.0; }
@@ -45,7 +52,7 @@ struct ElasticConstants {
 /// One directed bond i -> j of the initial configuration, with its constant coefficients.
 struct Bond {
   double r0x = 0.0, r0y = 0.0;  ///< r0_ij = x0_j - x0_i (minimum image) [m]
-  double a = 0.0;               ///< d/n0 w_ij / |r0_ij|  [1/m]
+  double a = 0.0;               ///< w_ij / |r0_ij|  [1/m]
   double b = 0.0;               ///< k 2 mu_ij d/n0 w_ij / |r0_ij|^2  [Pa/m2]
   std::int32_t j = 0;
 };
@@ -57,8 +64,8 @@ struct ForceField {
   std::vector<Vec2> force_damp;  ///< stiffness-proportional damping force (empty if beta = 0)
   std::vector<double> torque_damp;
   std::vector<double> vol_strain;  ///< th_i (elastic part)
-  std::vector<double> pressure;    ///< p_i = lambda' th_i (tension positive) [Pa]
-  std::vector<double> pressure_damp;
+  std::vector<double> pressure;    ///< d/n0_i p_i, p_i = lambda' th_i (tension positive) [Pa]
+  std::vector<double> pressure_damp;  ///< the same for the damping rates
 };
 
 class MpsElasticOperator {
@@ -68,13 +75,14 @@ class MpsElasticOperator {
   /// materials uses the harmonic mean of their shear moduli (two half-bonds in series).
   MpsElasticOperator(const ParticleSet& ps, const std::vector<ElasticConstants>& materials,
                      double re, double n0, const PeriodicX& periodic,
-                     OperatorForm form = OperatorForm::kCorrected);
+                     OperatorForm form = OperatorForm::kCorrected,
+                     NumberDensity density = NumberDensity::kInterior);
 
   /// Forces and torques at the current state (x, theta) with damping of the rates
   /// (v, omega) scaled by beta [s] (beta = 0 skips the damping terms entirely).
   void compute(const ParticleSet& ps, double beta, ForceField& out) const;
 
-  /// Particle strain eps_i = d/n0 sum_j w_ij eps_ij (3 per particle: xx, yy, xy) and the
+  /// Particle strain eps_i = d/n0_i sum_j w_ij eps_ij (3 per particle: xx, yy, xy) and the
   /// stress D : eps_i (4 per particle: xx, yy, xy, zz), plane strain, tension positive.
   void strain_stress(const ParticleSet& ps, std::vector<double>& strain,
                      std::vector<double>& stress) const;
@@ -90,6 +98,8 @@ class MpsElasticOperator {
   const std::vector<Bond>& bonds() const { return bonds_; }
   std::size_t bond_count() const { return bonds_.size(); }
   double n0() const { return n0_; }
+  /// The n0_i each particle is normalised with.
+  const std::vector<double>& particle_n0() const { return n0_i_; }
   double re() const { return re_; }
 
  private:
@@ -101,6 +111,8 @@ class MpsElasticOperator {
   std::vector<double> lambda_vol_;    ///< lambda' per particle
   std::vector<double> lambda_;        ///< lambda per particle (stress output)
   std::vector<double> mu_;            ///< mu per particle (stress output)
+  std::vector<double> n0_i_;          ///< n0 of each particle
+  std::vector<double> d_over_n0_;     ///< d / n0_i
   mutable std::vector<double> half_cos_, half_sin_;  ///< cos, sin of theta_i / 2 (scratch)
   PeriodicX periodic_;
   double re_ = 0.0, n0_ = 0.0;

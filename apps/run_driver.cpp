@@ -1,0 +1,212 @@
+#include "run_driver.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "embank/core/error.h"
+#include "embank/core/version.h"
+#include "embank/postproc/results_writer.h"
+#include "embank/solver/simulation.h"
+
+namespace embank::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Writes histories and snapshots, and shows progress on stderr.
+class RunObserver : public solver::Observer {
+ public:
+  RunObserver(postproc::ResultsWriter& w, const solver::Simulation& sim, bool progress)
+      : writer_(w), tty_(progress && isatty(STDERR_FILENO)), log_(progress), start_(Clock::now()) {
+    energy_ = writer_.add_series({"energy",
+                                  {"kinetic", "strain", "work_gravity", "work_walls", "damping_loss",
+                                   "local_damping_loss", "balance_error"},
+                                  {"J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "-"}});
+    for (const auto& m : sim.monitors()) {
+      monitor_series_.push_back(writer_.add_series(
+          {"monitors/" + m.name, {"ux", "uy", "vx", "vy", "ax", "ay"},
+           {"m", "m", "m/s", "m/s", "m/s2", "m/s2"}}));
+    }
+    base_ = writer_.add_series({"base", {"ax", "ay"}, {"m/s2", "m/s2"}});
+  }
+
+  void on_history(const solver::Simulation& sim) override {
+    const auto& e = sim.energy();
+    writer_.append(energy_, e.time,
+                   {e.kinetic, e.strain, e.work_gravity, e.work_walls, e.damping_loss,
+                    e.local_damping_loss, e.balance_error()});
+    const double t = sim.history_time();
+    for (std::size_t k = 0; k < monitor_series_.size(); ++k) {
+      const auto d = sim.monitor_displacement(k), v = sim.monitor_velocity(k),
+                 a = sim.monitor_acceleration(k);
+      writer_.append(monitor_series_[k], t, {d.x(), d.y(), v.x(), v.y(), a.x(), a.y()});
+    }
+    const auto b = sim.base_acceleration();
+    writer_.append(base_, t, {b.x(), b.y()});
+    last_energy_error_ = e.balance_error();
+  }
+
+  void on_snapshot(const solver::Simulation& sim) override {
+    sim.snapshot_fields(fields_);
+    postproc::Snapshot s;
+    s.time = sim.time();
+    s.step = sim.total_steps();
+    s.stage = sim.stage();
+    s.count = sim.particles().size();
+    s.position = fields_.position.data();
+    s.displacement = fields_.displacement.data();
+    s.velocity = fields_.velocity.data();
+    s.stress = fields_.stress.data();
+    s.strain = fields_.strain.data();
+    s.rotation = fields_.rotation.data();
+    writer_.write_snapshot(s);
+    ++snapshots_;
+  }
+
+  void on_progress(const solver::Simulation& sim, double t_end) override {
+    if (!log_) return;
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - last_print_).count();
+    if (since < (tty_ ? 0.2 : 5.0)) return;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double rate = static_cast<double>(sim.total_steps()) / std::max(elapsed, 1e-9);
+    last_print_ = now;
+    if (t_end <= 0.0) {  // geostatic: no known end
+      std::fprintf(stderr, "%sgeostatic: step %lld, %.0f steps/s%s", tty_ ? "\r" : "",
+                   static_cast<long long>(sim.step_count()), rate, tty_ ? "   " : "\n");
+      return;
+    }
+    const double frac = std::min(1.0, sim.time() / t_end);
+    const double remaining = (t_end - sim.time()) / sim.time_step().dt / std::max(rate, 1e-9);
+    if (tty_) {
+      const int width = 30, done = static_cast<int>(frac * width);
+      std::string bar(static_cast<std::size_t>(done), '#');
+      bar.resize(width, '.');
+      std::fprintf(stderr, "\r[%s] t = %.3f / %.3f s  %.0f steps/s  ETA %.0f s   ", bar.c_str(),
+                   sim.time(), t_end, rate, remaining);
+    } else {
+      std::fprintf(stderr, "t = %.3f / %.3f s (%.0f%%), %.0f steps/s, ETA %.0f s\n", sim.time(), t_end,
+                   100.0 * frac, rate, remaining);
+    }
+  }
+
+  void finish() {
+    if (tty_) std::fprintf(stderr, "\n");
+  }
+  int snapshots() const { return snapshots_; }
+  double energy_error() const { return last_energy_error_; }
+
+ private:
+  postproc::ResultsWriter& writer_;
+  bool tty_, log_;
+  Clock::time_point start_, last_print_{};
+  int energy_ = 0, base_ = 0;
+  std::vector<int> monitor_series_;
+  solver::SnapshotFields fields_;
+  int snapshots_ = 0;
+  double last_energy_error_ = 0.0;
+};
+
+postproc::RunHeader make_header(const Scene& scene, const solver::Simulation& sim) {
+  postproc::RunHeader h;
+  h.code_version = git_describe();
+  h.scene_toml = scene_to_toml(scene);
+  h.scene_json = scene_to_json(scene).dump(2);
+  for (const auto& m : scene.materials) h.material_names.push_back(m.name);
+  for (const auto& b : scene.bodies) h.zone_names.push_back(b.name);
+  for (const auto& w : scene.walls) h.zone_names.push_back(w.name);
+  const auto& ps = sim.particles();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    h.kind.push_back(static_cast<std::int32_t>(ps.kind[i]));
+    h.material.push_back(ps.material[i]);
+    h.zone.push_back(ps.zone[i]);
+    h.x0.push_back(ps.x0[i].x());
+    h.x0.push_back(ps.x0[i].y());
+    h.volume.push_back(ps.volume[i]);
+    h.mass.push_back(ps.mass[i]);
+  }
+  return h;
+}
+
+}  // namespace
+
+nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
+  const auto t0 = Clock::now();
+  std::filesystem::create_directories(opt.out_dir);
+  solver::Simulation sim(scene);
+  const auto& dt = sim.time_step();
+  std::fprintf(stderr,
+               "embank run: %zu particles (%zu soil), %zu bonds; dt = %.4g s (%s limit; courant %.4g s, "
+               "stability %.4g s, stable C = %.3f)\n",
+               sim.particles().size(), sim.soil_count(), sim.elastic().bond_count() / 2, dt.dt,
+               dt.limit.c_str(), dt.dt_courant, dt.dt_stability, dt.courant_critical);
+  for (const auto& m : sim.monitors()) {
+    std::fprintf(stderr, "  monitor %s -> particle %zu (%.3g m away)\n", m.name.c_str(), m.particle,
+                 m.snap_distance);
+  }
+  const auto h5 = opt.out_dir / "results.h5";
+  postproc::ResultsWriter writer(h5, make_header(scene, sim));
+  RunObserver obs(writer, sim, opt.progress);
+  obs.on_snapshot(sim);  // the initial state
+
+  nlohmann::json summary;
+  summary["scene"] = scene.source.string();
+  summary["code_version"] = git_describe();
+  summary["particles"] = sim.particles().size();
+  summary["soil_particles"] = sim.soil_count();
+  summary["bonds"] = sim.elastic().bond_count() / 2;
+  summary["dt_s"] = dt.dt;
+  summary["dt"] = dt.dt;
+  summary["dt_limit"] = dt.limit;
+  summary["results"] = h5.string();
+  summary["xdmf"] = writer.xdmf_path().string();
+  try {
+    if (scene.geostatic.enabled) {
+      const auto g = sim.run_geostatic(&obs);
+      summary["geostatic"] = {{"steps", g.steps},
+                              {"converged", g.converged},
+                              {"force_ratio", g.force_ratio},
+                              {"kinetic_ratio", g.kinetic_ratio}};
+      std::fprintf(stderr, "%sgeostatic: %lld steps, force ratio %.2e, kinetic ratio %.2e%s\n",
+                   isatty(STDERR_FILENO) ? "\n" : "", static_cast<long long>(g.steps), g.force_ratio,
+                   g.kinetic_ratio, g.converged ? "" : " (NOT converged: max_steps reached)");
+    }
+    sim.run_dynamic(&obs);
+    obs.finish();
+    writer.set_attribute("status", "completed");
+  } catch (const RunError& e) {
+    obs.finish();
+    // Keep what happened: the last state, the histories and the diagnosis.
+    try {
+      obs.on_snapshot(sim);
+    } catch (...) {
+    }
+    writer.set_attribute("status", "failed");
+    writer.set_attribute("diagnosis", e.what());
+    writer.flush();
+    throw;
+  }
+  writer.flush();
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  summary["steps"] = sim.total_steps();
+  summary["wall_s"] = wall;
+  summary["snapshots"] = obs.snapshots();
+  summary["energy_balance_error"] = obs.energy_error();
+  summary["particle_steps_per_s"] =
+      static_cast<double>(sim.particles().size()) * static_cast<double>(sim.total_steps()) / wall;
+  nlohmann::json mon = nlohmann::json::object();
+  for (std::size_t k = 0; k < sim.monitors().size(); ++k) {
+    const auto d = sim.monitor_displacement(k), v = sim.monitor_velocity(k);
+    mon[sim.monitors()[k].name] = {{"ux_m", d.x()}, {"uy_m", d.y()}, {"vx_mps", v.x()}, {"vy_mps", v.y()},
+                                   {"particle", sim.monitors()[k].particle},
+                                   {"snap_distance_m", sim.monitors()[k].snap_distance}};
+  }
+  summary["monitors"] = mon;
+  std::ofstream(opt.out_dir / "summary.json") << summary.dump(2) << "\n";
+  return summary;
+}
+
+}  // namespace embank::app

@@ -1,0 +1,723 @@
+// The scene schema (format_version 1), declared once below, and the conversions between
+// the validated tree and the typed Scene. Everything generic (validation, messages,
+// documentation) lives in schema.cpp; this file adds the checks that need more than one
+// key's declaration: motion table files and the damping reference wall.
+
+#include "embank/core/scene.h"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "embank/core/error.h"
+#include "embank/core/schema.h"
+
+namespace embank {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using schema::between;
+using schema::boolean;
+using schema::choice;
+using schema::exactly;
+using schema::ge;
+using schema::gt;
+using schema::integer;
+using schema::kRequired;
+using schema::real;
+using schema::real_or_keyword;
+using schema::reals;
+using schema::Section;
+using schema::tables;
+using schema::text;
+
+template <typename E>
+struct Named {
+  E value;
+  const char* name;
+};
+
+constexpr std::array<Named<LatticeType>, 2> kLatticeTypes{{
+    {LatticeType::kHexagonal, "hexagonal"},
+    {LatticeType::kSquare, "square"},
+}};
+constexpr std::array<Named<NumberDensity>, 2> kNumberDensities{{
+    {NumberDensity::kParticle, "particle"},
+    {NumberDensity::kInterior, "interior"},
+}};
+constexpr std::array<Named<MotionType>, 5> kMotionTypes{{
+    {MotionType::kFixed, "fixed"},
+    {MotionType::kRicker, "ricker"},
+    {MotionType::kSine, "sine"},
+    {MotionType::kSweep, "sweep"},
+    {MotionType::kTable, "table"},
+}};
+constexpr std::array<Named<MotionQuantity>, 3> kMotionQuantities{{
+    {MotionQuantity::kAcceleration, "acceleration"},
+    {MotionQuantity::kVelocity, "velocity"},
+    {MotionQuantity::kDisplacement, "displacement"},
+}};
+
+template <typename E, std::size_t N>
+std::vector<std::string> names_of(const std::array<Named<E>, N>& table) {
+  std::vector<std::string> names;
+  for (const auto& n : table) names.emplace_back(n.name);
+  return names;
+}
+
+template <typename E, std::size_t N>
+std::string name_of(E value, const std::array<Named<E>, N>& table) {
+  for (const auto& n : table) {
+    if (n.value == value) return n.name;
+  }
+  throw std::logic_error("scene: enum value without a name");
+}
+
+/// `name` has been validated against names_of(table), so it is always found.
+template <typename E, std::size_t N>
+E value_of(const std::string& name, const std::array<Named<E>, N>& table) {
+  for (const auto& n : table) {
+    if (name == n.name) return n.value;
+  }
+  throw std::logic_error("scene: unknown enum name " + name);
+}
+
+// The declarations. Sections are function-local statics so that they are built in order
+// (a table entry points at its section) and only when first used.
+const Section& scene_schema() {
+  static const Section kMeta{.doc = "Free text describing the scene; copied into results.",
+                             .entries = {
+                                 text("title", "", "short title"),
+                                 text("description", "", "longer description"),
+                             }};
+  static const Section kLattice{
+      .doc = "Lattice of particle sites that fills bodies and walls.",
+      .entries = {
+          real("l0", kRequired, gt(0), "m", "nearest-neighbour spacing of the sites"),
+          real("re_ratio", 2.9, ge(1), "-", "influence radius re as a multiple of l0"),
+          choice("type", "hexagonal", names_of(kLatticeTypes), "arrangement of the sites"),
+          choice("n0", "particle", names_of(kNumberDensities),
+                 "number density normalising each particle's operators: its own initial one "
+                 "(compensates truncated neighbourhoods at free surfaces) or the lattice's "
+                 "interior value"),
+      }};
+  static const Section kDomain{
+      .doc =
+          "Simulation box. Particles leaving it stop the run; with periodic_x the x extent "
+          "is also the period of the lateral boundary.",
+      .entries = {
+          real("x_min", kRequired, {}, "m", "left edge"),
+          real("x_max", kRequired, gt("x_min"), "m", "right edge"),
+          real("y_min", kRequired, {}, "m", "bottom edge"),
+          real("y_max", kRequired, gt("y_min"), "m", "top edge"),
+          boolean("periodic_x", false, "periodic boundary between the left and right edges"),
+      }};
+  static const Section kPhysics{
+      .doc = "Body forces.",
+      .entries = {
+          reals("gravity", 2, {0.0, -9.81}, {}, "m/s2", "gravitational acceleration (x, y)"),
+      }};
+  static const Section kTime{
+      .doc = "Time stepping of the dynamic stage.",
+      .entries = {
+          real("duration", kRequired, ge(0), "s", "length of the dynamic stage"),
+          real_or_keyword("dt", "auto", {"auto"}, gt(0), "s",
+                          "fixed time step, or \"auto\" for dt = courant l0 / c_P"),
+          real("courant", 0.2, between(0, true, 1, false), "-",
+               "Courant number C of the automatic time step"),
+      }};
+  static const Section kDamping{
+      .doc =
+          "Rayleigh damping with ratio h at frequencies f1 and f2. The mass-proportional "
+          "part acts on the velocity relative to reference_wall.",
+      .entries = {
+          real("ratio", 0.0, between(0, false, 1, true), "-", "damping ratio h"),
+          real("f1", 1.0, gt(0), "Hz", "lower frequency of the Rayleigh fit"),
+          real("f2", 10.0, gt("f1"), "Hz", "upper frequency of the Rayleigh fit"),
+          text("reference_wall", "",
+               "wall whose velocity the mass-proportional part is relative to; empty: the "
+               "only moving wall, or absolute velocity when no wall moves")
+              .set_reference("walls"),
+      }};
+  static const Section kGeostatic{
+      .doc =
+          "Optional gravity stage with local (Cundall) damping, run until both tolerances "
+          "are met; displacements are then reset to zero.",
+      .entries = {
+          boolean("enabled", false, "run the geostatic stage before the dynamic one"),
+          real("local_damping", 0.8, between(0, true, 1, true), "-",
+               "Cundall's local damping coefficient alpha"),
+          real("force_tolerance", 1e-5, gt(0), "-",
+               "max |unbalanced force| / mean |m g| at convergence"),
+          real("kinetic_tolerance", 1e-10, gt(0), "-",
+               "kinetic energy / |work of gravity| at convergence"),
+          integer("max_steps", 200000, ge(1), "-", "step limit of the geostatic stage"),
+      }};
+  static const Section kOutput{
+      .doc = "What the results file records.",
+      .entries = {
+          real("snapshot_interval", 0.0, ge(0), "s",
+               "time between particle snapshots; 0: first and last state only"),
+          real("history_interval", 0.0, ge(0), "s", "time between monitor samples; 0: every step"),
+      }};
+  static const Section kMaterial{
+      .doc = "Material models, referred to by name from bodies and walls. At least one.",
+      .entries = {
+          text("name", kRequired, "name used by bodies and walls").set_unique(),
+          choice("model", "linear_elastic", {"linear_elastic"}, "material model"),
+          real("E", kRequired, gt(0), "Pa", "Young's modulus"),
+          real("nu", kRequired, between(-1, true, 0.5, true), "-", "Poisson's ratio"),
+          real("density", kRequired, gt(0), "kg/m3", "mass density"),
+      }};
+  static const Section kBody{
+      .doc =
+          "Rectangles of soil filled with lattice sites, half-open [x_min, x_max) x "
+          "[y_min, y_max). At least one.",
+      .entries = {
+          text("name", kRequired, "name of the body").set_unique(),
+          text("material", kRequired, "material of the body").set_reference("materials"),
+          real("x_min", kRequired, {}, "m", "left edge"),
+          real("x_max", kRequired, gt("x_min"), "m", "right edge"),
+          real("y_min", kRequired, {}, "m", "bottom edge"),
+          real("y_max", kRequired, gt("y_min"), "m", "top edge"),
+      }};
+  static const Section kMotion{
+      .doc =
+          "Prescribed rigid translation of the wall along `direction`; the time function "
+          "gives the `quantity`. Written inline (`motion = { ... }`) or as a "
+          "`[walls.motion]` sub-table.",
+      .entries =
+          {
+              choice("type", "fixed", names_of(kMotionTypes), "time function of the motion"),
+              choice("quantity", "acceleration", names_of(kMotionQuantities),
+                     "what the time function prescribes"),
+              reals("direction", 2, {1.0, 0.0}, {}, "-",
+                    "direction of translation (x, y); normalised to unit length")
+                  .set_nonzero(),
+              real("amplitude", 0.0, {}, "m/s2, m/s or m", "amplitude A, in the unit of quantity"),
+              real("frequency", kRequired, gt(0), "Hz", "frequency f (ricker: peak; sweep: start)"),
+              real("t0", 0.0, {}, "s", "delay"),
+              real("f_end", kRequired, gt(0), "Hz", "end frequency of the sweep"),
+              real("duration", 0.0, ge(0), "s", "length of the signal"),
+              text("file", kRequired,
+                   "table of (time [s], value) rows; relative to the scene file's folder"),
+          },
+      .discriminator = "type",
+      .variants = {
+          {.value = "fixed", .doc = "no motion", .keys = {}},
+          {.value = "ricker",
+           .doc = "A (1 - 2 pi^2 f^2 (t - t0)^2) exp(-pi^2 f^2 (t - t0)^2)",
+           .keys = {{.key = "amplitude"},
+                    {.key = "frequency"},
+                    {.key = "t0"},
+                    {.key = "quantity"},
+                    {.key = "direction"}}},
+          {.value = "sine",
+           .doc = "A sin(2 pi f (t - t0)) for t0 <= t < t0 + duration (duration 0: forever)",
+           .keys = {{.key = "amplitude"},
+                    {.key = "frequency"},
+                    {.key = "t0"},
+                    {.key = "duration"},
+                    {.key = "quantity"},
+                    {.key = "direction"}}},
+          {.value = "sweep",
+           .doc = "A sin(2 pi (f (t - t0) + (f_end - f) (t - t0)^2 / (2 duration))) for "
+                  "t0 <= t < t0 + duration",
+           .keys = {{.key = "amplitude"},
+                    {.key = "frequency"},
+                    {.key = "f_end"},
+                    {.key = "duration", .required = true, .range = gt(0)},
+                    {.key = "t0"},
+                    {.key = "quantity"},
+                    {.key = "direction"}}},
+          {.value = "table",
+           .doc = "linear interpolation in the rows of file, zero outside them",
+           .keys = {{.key = "file"}, {.key = "quantity"}, {.key = "direction"}}},
+      }};
+  static const Section kWall{
+      .doc =
+          "Rectangles filled with wall particles (same lattice as the soil) that move "
+          "rigidly.",
+      .entries = {
+          text("name", kRequired, "name of the wall").set_unique(),
+          text("material", kRequired, "elastic constants of the wall particles' bonds")
+              .set_reference("materials"),
+          real("x_min", kRequired, {}, "m", "left edge"),
+          real("x_max", kRequired, gt("x_min"), "m", "right edge"),
+          real("y_min", kRequired, {}, "m", "bottom edge"),
+          real("y_max", kRequired, gt("y_min"), "m", "top edge"),
+          schema::table("motion", kMotion, "prescribed motion; absent: fixed"),
+      }};
+  static const Section kMonitor{
+      .doc = "Points whose history is recorded; each snaps to the nearest soil particle.",
+      .entries = {
+          text("name", kRequired, "name of the monitor").set_unique(),
+          real("x", kRequired, {}, "m", "x coordinate"),
+          real("y", kRequired, {}, "m", "y coordinate"),
+      }};
+  static const Section kRoot{
+      .doc = "Keys outside any table.",
+      .entries = {
+          integer("format_version", kRequired, exactly(1), "", "version of this format").set_gate(),
+          schema::table("meta", kMeta, "title and description"),
+          schema::table("lattice", kLattice, "particle lattice"),
+          schema::table("domain", kDomain, "simulation box"),
+          schema::table("physics", kPhysics, "body forces"),
+          schema::table("time", kTime, "time stepping"),
+          schema::table("damping", kDamping, "Rayleigh damping"),
+          schema::table("geostatic", kGeostatic, "geostatic stage"),
+          schema::table("output", kOutput, "results sampling"),
+          tables("materials", kMaterial, 1, "materials"),
+          tables("bodies", kBody, 1, "soil bodies"),
+          tables("walls", kWall, 0, "rigid moving walls"),
+          tables("monitors", kMonitor, 0, "history points"),
+      }};
+  return kRoot;
+}
+
+const Section& motion_section() {
+  return *scene_schema().find("walls")->section->find("motion")->section;
+}
+
+std::string format_number(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, res.ptr);
+}
+
+std::string wall_motion_path(std::size_t i) { return "walls[" + std::to_string(i) + "].motion"; }
+
+// ---- Scene <-> tree -------------------------------------------------------------------------
+
+json motion_to_json(const MotionSpec& m) {
+  const json all = {
+      {"type", name_of(m.type, kMotionTypes)},
+      {"quantity", name_of(m.quantity, kMotionQuantities)},
+      {"direction", m.direction},
+      {"amplitude", m.amplitude},
+      {"frequency", m.frequency},
+      {"t0", m.t0},
+      {"f_end", m.f_end},
+      {"duration", m.duration},
+      {"file", m.file.string()},
+  };
+  // Only the keys of the motion type: the others would be errors when read back.
+  json out = {{"type", all.at("type")}};
+  for (const auto& k : motion_section().variant(all.at("type").get<std::string>())->keys) {
+    out[k.key] = all.at(k.key);
+  }
+  return out;
+}
+
+json rectangle_to_json(const std::string& name, const std::string& material, double x_min,
+                       double x_max, double y_min, double y_max) {
+  return {{"name", name},   {"material", material}, {"x_min", x_min},
+          {"x_max", x_max}, {"y_min", y_min},       {"y_max", y_max}};
+}
+
+/// Sets `out` from j[key] when present (keys a motion type excludes are absent).
+template <typename T>
+void get_if_present(const json& j, const char* key, T& out) {
+  const auto it = j.find(key);
+  if (it != j.end()) it->get_to(out);
+}
+
+MotionSpec motion_from_tree(const json& j) {
+  MotionSpec m;
+  m.type = value_of(j.at("type").get<std::string>(), kMotionTypes);
+  if (j.contains("quantity")) {
+    m.quantity = value_of(j.at("quantity").get<std::string>(), kMotionQuantities);
+  }
+  get_if_present(j, "direction", m.direction);
+  get_if_present(j, "amplitude", m.amplitude);
+  get_if_present(j, "frequency", m.frequency);
+  get_if_present(j, "t0", m.t0);
+  get_if_present(j, "f_end", m.f_end);
+  get_if_present(j, "duration", m.duration);
+  if (j.contains("file")) m.file = j.at("file").get<std::string>();
+  return m;
+}
+
+Scene scene_from_tree(const json& t) {
+  Scene s;
+  s.format_version = t.at("format_version").get<int>();
+  s.title = t.at("meta").at("title").get<std::string>();
+  s.description = t.at("meta").at("description").get<std::string>();
+
+  const json& lattice = t.at("lattice");
+  s.lattice.l0 = lattice.at("l0").get<double>();
+  s.lattice.re_ratio = lattice.at("re_ratio").get<double>();
+  s.lattice.type = value_of(lattice.at("type").get<std::string>(), kLatticeTypes);
+  s.lattice.n0 = value_of(lattice.at("n0").get<std::string>(), kNumberDensities);
+
+  const json& domain = t.at("domain");
+  s.domain.x_min = domain.at("x_min").get<double>();
+  s.domain.x_max = domain.at("x_max").get<double>();
+  s.domain.y_min = domain.at("y_min").get<double>();
+  s.domain.y_max = domain.at("y_max").get<double>();
+  s.domain.periodic_x = domain.at("periodic_x").get<bool>();
+
+  s.physics.gravity = t.at("physics").at("gravity").get<Vec2d>();
+
+  const json& time = t.at("time");
+  s.time.duration = time.at("duration").get<double>();
+  if (time.at("dt").is_number()) s.time.dt = time.at("dt").get<double>();
+  s.time.courant = time.at("courant").get<double>();
+
+  const json& damping = t.at("damping");
+  s.damping.ratio = damping.at("ratio").get<double>();
+  s.damping.f1 = damping.at("f1").get<double>();
+  s.damping.f2 = damping.at("f2").get<double>();
+  s.damping.reference_wall = damping.at("reference_wall").get<std::string>();
+
+  const json& geostatic = t.at("geostatic");
+  s.geostatic.enabled = geostatic.at("enabled").get<bool>();
+  s.geostatic.local_damping = geostatic.at("local_damping").get<double>();
+  s.geostatic.force_tolerance = geostatic.at("force_tolerance").get<double>();
+  s.geostatic.kinetic_tolerance = geostatic.at("kinetic_tolerance").get<double>();
+  s.geostatic.max_steps = geostatic.at("max_steps").get<int>();
+
+  s.output.snapshot_interval = t.at("output").at("snapshot_interval").get<double>();
+  s.output.history_interval = t.at("output").at("history_interval").get<double>();
+
+  for (const json& m : t.at("materials")) {
+    MaterialSpec& spec = s.materials.emplace_back();
+    spec.name = m.at("name").get<std::string>();
+    spec.model = m.at("model").get<std::string>();
+    spec.youngs_modulus = m.at("E").get<double>();
+    spec.poisson_ratio = m.at("nu").get<double>();
+    spec.density = m.at("density").get<double>();
+  }
+  for (const json& b : t.at("bodies")) {
+    BodySpec& spec = s.bodies.emplace_back();
+    spec.name = b.at("name").get<std::string>();
+    spec.material = b.at("material").get<std::string>();
+    spec.x_min = b.at("x_min").get<double>();
+    spec.x_max = b.at("x_max").get<double>();
+    spec.y_min = b.at("y_min").get<double>();
+    spec.y_max = b.at("y_max").get<double>();
+  }
+  for (const json& w : t.at("walls")) {
+    WallSpec& spec = s.walls.emplace_back();
+    spec.name = w.at("name").get<std::string>();
+    spec.material = w.at("material").get<std::string>();
+    spec.x_min = w.at("x_min").get<double>();
+    spec.x_max = w.at("x_max").get<double>();
+    spec.y_min = w.at("y_min").get<double>();
+    spec.y_max = w.at("y_max").get<double>();
+    spec.motion = motion_from_tree(w.at("motion"));
+  }
+  for (const json& m : t.at("monitors")) {
+    MonitorSpec& spec = s.monitors.emplace_back();
+    spec.name = m.at("name").get<std::string>();
+    spec.position = {m.at("x").get<double>(), m.at("y").get<double>()};
+  }
+  return s;
+}
+
+// ---- Checks beyond the declarations -------------------------------------------------------------
+
+struct RowProblem {
+  std::size_t row;  ///< index of the offending row; rows.size() when too few rows
+  std::string what;
+};
+
+/// The row checks shared by table files and tables built in code.
+std::optional<RowProblem> check_table_rows(const std::vector<std::pair<double, double>>& rows) {
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto [t, v] = rows[i];
+    if (!std::isfinite(t) || !std::isfinite(v)) {
+      return RowProblem{
+          i, "time and value must be finite, got " + format_number(t) + ", " + format_number(v)};
+    }
+    if (i > 0 && !(t > rows[i - 1].first)) {
+      return RowProblem{i, "time " + format_number(t) +
+                               " is not strictly increasing (previous row: " +
+                               format_number(rows[i - 1].first) + ")"};
+    }
+  }
+  if (rows.size() < 2) {
+    return RowProblem{rows.size(), "expected at least 2 rows (time [s], value), found " +
+                                       std::to_string(rows.size())};
+  }
+  return std::nullopt;
+}
+
+std::string_view trim(std::string_view s) {
+  constexpr std::string_view kSpace = " \t\r\n\f\v";
+  const auto first = s.find_first_not_of(kSpace);
+  if (first == std::string_view::npos) return {};
+  return s.substr(first, s.find_last_not_of(kSpace) - first + 1);
+}
+
+/// Fields separated by one comma each (then trimmed) if the line has a comma, otherwise
+/// by runs of whitespace.
+std::vector<std::string_view> split_fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  if (line.find(',') != std::string_view::npos) {
+    std::size_t start = 0;
+    while (true) {
+      const auto comma = line.find(',', start);
+      fields.push_back(trim(line.substr(start, comma - start)));
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
+    }
+    return fields;
+  }
+  constexpr std::string_view kSpace = " \t\r\n\f\v";
+  std::size_t pos = line.find_first_not_of(kSpace);
+  while (pos != std::string_view::npos) {
+    const auto end = line.find_first_of(kSpace, pos);
+    fields.push_back(line.substr(pos, end - pos));
+    pos = line.find_first_not_of(kSpace, end);
+  }
+  return fields;
+}
+
+std::optional<double> parse_number(std::string_view s) {
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  double v = 0.0;
+  const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (res.ec != std::errc() || res.ptr != s.data() + s.size() || !std::isfinite(v)) {
+    return std::nullopt;
+  }
+  return v;
+}
+
+/// Reads the (time, value) rows of a motion table file. `key` / `key_line` locate the
+/// `file` key in the scene for a missing file; other errors name the table file's line.
+std::vector<std::pair<double, double>> read_motion_table(const fs::path& file,
+                                                         const std::string& scene_source,
+                                                         int key_line, const std::string& key) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) {
+    throw InputError(scene_source, key_line, key, "table file not found: " + file.string());
+  }
+  if (!fs::is_regular_file(file, ec)) {
+    throw InputError(scene_source, key_line, key,
+                     "table file is not a regular file: " + file.string());
+  }
+  std::ifstream in(file);
+  if (!in) throw InputError(scene_source, key_line, key, "cannot read table file " + file.string());
+
+  std::vector<std::pair<double, double>> rows;
+  std::vector<int> row_lines;
+  std::string raw;
+  int line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    const std::string_view text = trim(raw);
+    if (text.empty() || text.front() == '#') continue;
+    const auto fields = split_fields(text);
+    if (fields.size() != 2) {
+      throw InputError(file.string(), line, key,
+                       "expected 2 columns (time [s], value) separated by whitespace or a "
+                       "comma, got " +
+                           std::to_string(fields.size()));
+    }
+    const auto t = parse_number(fields[0]);
+    const auto v = parse_number(fields[1]);
+    if (!t || !v) {
+      throw InputError(file.string(), line, key,
+                       std::string(t ? "value" : "time") + " is not a finite number: \"" +
+                           std::string(t ? fields[1] : fields[0]) + "\"");
+    }
+    rows.emplace_back(*t, *v);
+    row_lines.push_back(line);
+  }
+  if (const auto problem = check_table_rows(rows)) {
+    throw InputError(file.string(), problem->row < row_lines.size() ? row_lines[problem->row] : 0,
+                     key, problem->what);
+  }
+  return rows;
+}
+
+/// Normalises to unit length; a vector already of unit length up to rounding is kept as
+/// is, so that a written and re-read scene compares equal.
+void normalise(Vec2d& v) {
+  const double n = std::hypot(v[0], v[1]);
+  if (std::abs(n - 1.0) <= 4 * std::numeric_limits<double>::epsilon()) return;
+  v[0] /= n;
+  v[1] /= n;
+}
+
+/// With damping and several moving walls, "relative to the moving wall" is ambiguous.
+void check_reference_wall(const Scene& s, const schema::Resolved& r, const std::string& source) {
+  if (!s.damping.reference_wall.empty() || !(s.damping.ratio > 0.0)) return;
+  std::string moving;
+  int count = 0;
+  for (const WallSpec& w : s.walls) {
+    if (w.motion.type == MotionType::kFixed) continue;
+    moving += (count++ > 0 ? ", \"" : "\"") + w.name + "\"";
+  }
+  if (count <= 1) return;
+  throw InputError(source, r.line_of("damping.reference_wall"), "damping.reference_wall",
+                   "must name a wall because damping.ratio > 0 and several walls move (" + moving +
+                       "): the mass-proportional damping needs the wall it is relative to");
+}
+
+constexpr const char* kMarkdownIntro =
+    "This file is generated by `embank scene schema --markdown` from the schema declared in\n"
+    "`core/src/scene.cpp`; do not edit it by hand (a unit test fails when it is stale).\n"
+    "\n"
+    "A scene is a TOML file describing one run. Units are SI (m, s, kg/m3, Pa, Hz, m/s2;\n"
+    "`-` is dimensionless; angles are in degrees). Integers are accepted where floats are\n"
+    "expected. A key that is not listed, a value of the wrong type or out of its allowed\n"
+    "range, and a missing required key are errors; each message names the file, the line,\n"
+    "the full key path (e.g. `materials[1].nu`, `walls[0].motion.frequency`) and what was\n"
+    "expected. `embank` exits with code 2 on such errors.\n"
+    "\n"
+    "Checks across keys: names are unique within `[[materials]]`, `[[bodies]]`, `[[walls]]`\n"
+    "and `[[monitors]]`; `material` must name a `[[materials]]` entry; rectangles and the\n"
+    "domain need `x_max > x_min` and `y_max > y_min`; `damping.reference_wall` must be set\n"
+    "when `damping.ratio > 0` and more than one wall has a motion other than `fixed`.\n"
+    "\n"
+    "A motion `table` file holds two numeric columns, time [s] and value (in the unit of\n"
+    "`quantity`), separated by whitespace or a comma. Blank lines and lines starting with\n"
+    "`#` are skipped; times must increase strictly and there must be at least 2 rows.\n";
+
+}  // namespace
+
+int Scene::material_index(const std::string& name) const {
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    if (materials[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+Scene load_scene(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) {
+    throw InputError(file.string(), 0, "",
+                     "file not found: " + fs::absolute(file, ec).lexically_normal().string());
+  }
+  if (fs::is_directory(file, ec)) {
+    throw InputError(file.string(), 0, "", "is a directory, expected a scene file");
+  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string(), 0, "", "cannot read the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scene(text.str(), file.string(), file.parent_path());
+}
+
+Scene parse_scene(const std::string& text, const std::string& source_name,
+                  const std::filesystem::path& base_dir) {
+  const schema::Resolved resolved = schema::validate_toml_text(text, source_name, scene_schema());
+  Scene scene = scene_from_tree(resolved.value);
+  scene.source = source_name;
+  for (std::size_t i = 0; i < scene.walls.size(); ++i) {
+    MotionSpec& m = scene.walls[i].motion;
+    normalise(m.direction);
+    if (m.type != MotionType::kTable) continue;
+    const std::string key = wall_motion_path(i) + ".file";
+    std::error_code ec;
+    fs::path file = m.file.is_relative() ? base_dir / m.file : m.file;
+    m.file = fs::absolute(file, ec).lexically_normal();
+    m.table = read_motion_table(m.file, source_name, resolved.line_of(key), key);
+  }
+  check_reference_wall(scene, resolved, source_name);
+  return scene;
+}
+
+void validate_scene(const Scene& scene) {
+  const std::string source = scene.source.string();
+  const schema::Resolved resolved =
+      schema::validate_tree(scene_to_json(scene), source, scene_schema());
+  for (std::size_t i = 0; i < scene.walls.size(); ++i) {
+    const MotionSpec& m = scene.walls[i].motion;
+    if (m.type != MotionType::kTable) continue;
+    if (const auto problem = check_table_rows(m.table)) {
+      std::string key = wall_motion_path(i) + ".table";
+      if (problem->row < m.table.size()) key += "[" + std::to_string(problem->row) + "]";
+      throw InputError(source, 0, key, problem->what);
+    }
+  }
+  check_reference_wall(scene, resolved, source);
+}
+
+nlohmann::json scene_to_json(const Scene& s) {
+  json j = json::object();
+  j["format_version"] = s.format_version;
+  j["meta"] = {{"title", s.title}, {"description", s.description}};
+  j["lattice"] = {{"l0", s.lattice.l0},
+                  {"re_ratio", s.lattice.re_ratio},
+                  {"type", name_of(s.lattice.type, kLatticeTypes)},
+                  {"n0", name_of(s.lattice.n0, kNumberDensities)}};
+  j["domain"] = {{"x_min", s.domain.x_min},
+                 {"x_max", s.domain.x_max},
+                 {"y_min", s.domain.y_min},
+                 {"y_max", s.domain.y_max},
+                 {"periodic_x", s.domain.periodic_x}};
+  j["physics"] = {{"gravity", s.physics.gravity}};
+  j["time"] = {{"duration", s.time.duration},
+               {"dt", s.time.dt ? json(*s.time.dt) : json("auto")},
+               {"courant", s.time.courant}};
+  j["damping"] = {{"ratio", s.damping.ratio},
+                  {"f1", s.damping.f1},
+                  {"f2", s.damping.f2},
+                  {"reference_wall", s.damping.reference_wall}};
+  j["geostatic"] = {{"enabled", s.geostatic.enabled},
+                    {"local_damping", s.geostatic.local_damping},
+                    {"force_tolerance", s.geostatic.force_tolerance},
+                    {"kinetic_tolerance", s.geostatic.kinetic_tolerance},
+                    {"max_steps", s.geostatic.max_steps}};
+  j["output"] = {{"snapshot_interval", s.output.snapshot_interval},
+                 {"history_interval", s.output.history_interval}};
+  j["materials"] = json::array();
+  for (const MaterialSpec& m : s.materials) {
+    j["materials"].push_back({{"name", m.name},
+                              {"model", m.model},
+                              {"E", m.youngs_modulus},
+                              {"nu", m.poisson_ratio},
+                              {"density", m.density}});
+  }
+  j["bodies"] = json::array();
+  for (const BodySpec& b : s.bodies) {
+    j["bodies"].push_back(
+        rectangle_to_json(b.name, b.material, b.x_min, b.x_max, b.y_min, b.y_max));
+  }
+  j["walls"] = json::array();
+  for (const WallSpec& w : s.walls) {
+    json wall = rectangle_to_json(w.name, w.material, w.x_min, w.x_max, w.y_min, w.y_max);
+    wall["motion"] = motion_to_json(w.motion);
+    j["walls"].push_back(std::move(wall));
+  }
+  j["monitors"] = json::array();
+  for (const MonitorSpec& m : s.monitors) {
+    j["monitors"].push_back({{"name", m.name}, {"x", m.position[0]}, {"y", m.position[1]}});
+  }
+  return j;
+}
+
+std::string scene_to_toml(const Scene& scene) {
+  return "# embank scene, resolved: every default filled in\n" +
+         schema::to_toml_text(scene_to_json(scene));
+}
+
+std::string scene_schema_text() {
+  return schema::describe_text(scene_schema(),
+                               "embank scene file format (format_version = 1). Units are SI; "
+                               "angles in degrees; \"-\" is dimensionless.");
+}
+
+std::string scene_schema_markdown() {
+  return schema::describe_markdown(scene_schema(), "Scene file format (format_version = 1)",
+                                   kMarkdownIntro);
+}
+
+nlohmann::json scene_schema_json() {
+  json j = schema::describe_json(scene_schema());
+  j["format_version"] = 1;
+  return j;
+}
+
+}  // namespace embank

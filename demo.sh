@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Sets up what is missing, builds, runs the default scene and says where its results are.
+set -euo pipefail
+cd "$(dirname "$0")"
+./scripts/setup.sh
+./scripts/build.sh
+scene=scenes/shaken_block/shaken_block.toml
+out=results/shaken_block
+./build/bin/embank run "$scene" -o "$out" "$@"
+echo "demo: results in $out/results.h5 (open $out/results.xdmf in ParaView), summary in $out/summary.json"

@@ -1,0 +1,41 @@
+#pragma once
+// Prescribed wall motions (scene.h MotionSpec) and the rigid wall driver.
+
+#include <vector>
+
+#include "embank/core/scene.h"
+#include "embank/solver/particles.h"
+
+namespace embank::solver {
+
+/// The value of a motion's time function at t, in units of its quantity (m/s2, m/s, m),
+/// before multiplication by the direction.
+double motion_value(const MotionSpec& m, double t);
+
+/// Moves one wall rigidly. Its state lives at the integrator's time levels: displacement
+/// at step n, velocity at n + 1/2. An acceleration is integrated with the same leapfrog as
+/// the particles, so a body resting on the wall and the wall move together exactly.
+class WallDriver {
+ public:
+  explicit WallDriver(const MotionSpec& m);
+
+  /// Advances from t_n to t_n + dt: sets velocity(n + 1/2) and displacement(n + 1).
+  void advance(double t_n, double dt);
+
+  bool moves() const { return spec_.type != MotionType::kFixed; }
+  Vec2 displacement() const { return dir_ * d_; }
+  /// Velocity at n + 1/2 after advance().
+  Vec2 velocity() const { return dir_ * v_; }
+  /// Acceleration (v(n+1/2) - v(n-1/2)) / dt of the last advance().
+  Vec2 acceleration() const { return dir_ * a_; }
+  /// Back to the state before t = 0 for steps of dt: the velocity at -dt/2 and the
+  /// displacement at 0 that the motion prescribes (both 0 for an acceleration input).
+  void reset(double dt);
+
+ private:
+  MotionSpec spec_;
+  Vec2 dir_;
+  double d_ = 0.0, v_ = 0.0, a_ = 0.0;
+};
+
+}  // namespace embank::solver

@@ -1,0 +1,166 @@
+#pragma once
+// One MPS run: the particle lattice built from a Scene, the elastic operator, walls,
+// damping and the time loop. The loop has fixed named phases, in this order each step:
+//   forces      elastic (5)(6) and spin torque (9)-(12); stiffness-proportional damping
+//   walls       prescribed motions advance to n+1
+//   update      gravity, mass-proportional (or geostatic local) damping, leapfrog form of
+//               the position Verlet (13)-(16), energy bookkeeping, bounds/NaN check
+//   output      histories and snapshots at their intervals (through the Observer)
+// A scene pays only for what it uses: no damping terms when h = 0, no periodic image
+// test when the domain is not periodic.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "embank/core/scene.h"
+#include "embank/solver/mps_elastic.h"
+#include "embank/solver/motion.h"
+#include "embank/solver/particles.h"
+
+namespace embank::solver {
+
+struct MonitorPoint {
+  std::string name;
+  std::size_t particle = 0;    ///< nearest soil particle
+  double snap_distance = 0.0;  ///< distance from the requested point [m]
+};
+
+/// The chosen time step and the limits behind it.
+struct TimeStepChoice {
+  double dt = 0.0;             ///< [s]
+  double dt_courant = 0.0;     ///< C l0 / c_P of the stiffest material [s]
+  double dt_stability = 0.0;   ///< 0.9 (2/omega_max)(sqrt(1+xi^2) - xi), xi = beta omega_max/2 [s]
+  double omega_max = 0.0;      ///< highest natural frequency of the lattice operator [rad/s]
+  double courant_critical = 0.0;  ///< c_P dt / l0 at 2/omega_max: the operator's stable C
+  std::string limit;           ///< "fixed", "courant" or "stability"
+};
+
+/// Energy bookkeeping since the start of the current stage [J/m]. The balance
+/// kinetic + strain - (kinetic + strain at stage start) + losses = work of gravity + walls
+/// holds up to time-integration error.
+struct EnergyState {
+  double time = 0.0;           ///< [s] the instant these values refer to
+  double kinetic = 0.0;        ///< translation and spin of soil particles
+  double strain = 0.0;         ///< elastic energy of all bonds
+  double work_gravity = 0.0;
+  double work_walls = 0.0;     ///< work done by the prescribed wall motions
+  double damping_loss = 0.0;   ///< Rayleigh damping (mass + stiffness parts)
+  double local_damping_loss = 0.0;  ///< geostatic local damping
+  double initial = 0.0;        ///< kinetic + strain at stage start
+  /// |work - (kinetic + strain - initial + losses)| / max(|work|, |strain|, tiny)
+  double balance_error() const;
+};
+
+struct GeostaticResult {
+  std::int64_t steps = 0;
+  bool converged = false;
+  double force_ratio = 0.0;    ///< max |unbalanced force| / mean |m g| at the end
+  double kinetic_ratio = 0.0;  ///< kinetic energy / |work of gravity| at the end
+};
+
+class Simulation;
+
+/// Hooks of the time loop; the default implementations do nothing.
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  /// At every history interval (and at the stage start and end).
+  virtual void on_history(const Simulation&) {}
+  /// At every snapshot interval (and at the stage start and end).
+  virtual void on_snapshot(const Simulation&) {}
+  /// Every few hundred steps, for progress displays.
+  virtual void on_progress(const Simulation&, double t_end) { (void)t_end; }
+};
+
+/// Per-particle fields for output, in particle id order.
+struct SnapshotFields {
+  std::vector<double> position, displacement, velocity;  ///< 2 per particle
+  std::vector<double> strain;  ///< 3 per particle
+  std::vector<double> stress;  ///< 4 per particle
+  std::vector<double> rotation;
+};
+
+class Simulation {
+ public:
+  /// Builds everything from a validated scene. Throws InputError for a scene that is
+  /// valid key by key but cannot be built (no particles in a body, period < 2 re...).
+  explicit Simulation(const Scene& scene);
+
+  /// Gravity with local damping until the scene's tolerances are met (or max_steps);
+  /// then velocities are zeroed and displacements re-referenced to the current positions.
+  GeostaticResult run_geostatic(Observer* obs);
+  /// The dynamic stage of scene.time.duration. Throws RunError on instability.
+  void run_dynamic(Observer* obs);
+
+  /// One step of the given stage (exposed for tests and verification drivers).
+  void step(bool geostatic, bool record_energy);
+
+  // State.
+  const Scene& scene() const { return scene_; }
+  const ParticleSet& particles() const { return ps_; }
+  ParticleSet& particles() { return ps_; }
+  const MpsElasticOperator& elastic() const { return *op_; }
+  const std::vector<MonitorPoint>& monitors() const { return monitors_; }
+  const TimeStepChoice& time_step() const { return dt_; }
+  double time() const { return time_; }
+  std::int64_t step_count() const { return steps_; }
+  std::int64_t total_steps() const { return total_steps_; }
+  const std::string& stage() const { return stage_; }
+  /// Energies at the start of the last step that recorded them (step(_, true)).
+  const EnergyState& energy() const { return energy_; }
+  /// Time of the last history row: the start of the last step, t_n = time() - dt.
+  double history_time() const { return steps_ > 0 ? time_ - dt_.dt : time_; }
+  std::size_t soil_count() const { return soil_count_; }
+  double rayleigh_alpha() const { return alpha_; }
+  double rayleigh_beta() const { return beta_; }
+
+  /// Monitor k at history_time(): displacement (relative to x_ref), centred velocity and
+  /// the acceleration (v(n+1/2) - v(n-1/2)) / dt.
+  Vec2 monitor_displacement(std::size_t k) const;
+  Vec2 monitor_velocity(std::size_t k) const;
+  Vec2 monitor_acceleration(std::size_t k) const;
+  /// Acceleration of the damping reference wall in the last step (zero if none).
+  Vec2 base_acceleration() const;
+
+  void snapshot_fields(SnapshotFields& out) const;
+
+  /// Resets time, step count and energy bookkeeping for a new stage named `name`.
+  void begin_stage(const std::string& name);
+
+ private:
+  void build_particles();
+  void build_monitors();
+  void choose_time_step();
+  void check_state(std::int64_t first_bad) const;
+  double gravity_work() const;
+
+  Scene scene_;
+  ParticleSet ps_;
+  std::unique_ptr<MpsElasticOperator> op_;
+  std::vector<ElasticConstants> elastic_;
+  std::vector<WallDriver> walls_;
+  std::vector<std::size_t> wall_particles_;
+  std::vector<MonitorPoint> monitors_;
+  std::vector<Vec2> monitor_v_prev_, monitor_acc_;
+  TimeStepChoice dt_;
+  ForceField forces_;
+  PeriodicX periodic_;
+  Vec2 gravity_ = Vec2::Zero();
+  double alpha_ = 0.0, beta_ = 0.0;
+  int reference_wall_ = -1;
+  Vec2 base_acc_ = Vec2::Zero();
+  std::size_t soil_count_ = 0;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0, total_steps_ = 0;
+  std::string stage_ = "initial";
+  // Energy accumulators for the current stage.
+  double work_walls_ = 0.0, loss_rayleigh_ = 0.0, loss_local_ = 0.0, initial_energy_ = 0.0;
+  EnergyState energy_;  ///< at the last recording step
+  std::vector<Vec2> x_stage_;  ///< soil positions at stage start (work of gravity)
+  // Geostatic convergence measures of the last step.
+  double max_unbalanced_ = 0.0;
+};
+
+}  // namespace embank::solver

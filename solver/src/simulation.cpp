@@ -1,0 +1,540 @@
+#include "embank/solver/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <unordered_set>
+
+#include "embank/core/error.h"
+#include "embank/geometry/lattice.h"
+
+namespace embank::solver {
+namespace {
+
+constexpr std::size_t kBlock = 1024;  ///< reduction block: fixed, so sums do not depend on threads
+
+/// Highest natural frequency of the lattice operator for one material, by power iteration
+/// of M^-1 K (translations and spins) on a free patch: the highest mode is a
+/// particle-scale mode of the interior, so a small patch gives it.
+double max_frequency(LatticeType type, double l0, double re, double n0, const ElasticConstants& m,
+                     double density) {
+  ParticleSet ps;
+  const int cells = static_cast<int>(std::ceil(6.0 * re / l0)) + 4;
+  const double dy = geometry::row_spacing(type, l0);
+  const auto sites = geometry::sites_in_rectangle(type, l0, 0.0, cells * l0, 0.0, cells * dy);
+  const double vol = geometry::site_area(type, l0);
+  for (const auto& s : sites) {
+    ps.add(Vec2(s.x, s.y), ParticleKind::kSoil, 0, 0, -1, vol, density * vol,
+           density * vol * l0 * l0 / 6.0);
+  }
+  const MpsElasticOperator op(ps, {m}, re, n0, PeriodicX{});
+  const std::size_t n = ps.size();
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  std::vector<double> q(3 * n);
+  for (auto& e : q) e = uni(rng);
+  ForceField f;
+  double lambda = 0.0;
+  const double eps = 1e-9 * l0;
+  for (int it = 0; it < 300; ++it) {
+    double norm = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      norm = std::max({norm, std::abs(q[3 * i]), std::abs(q[3 * i + 1]), std::abs(q[3 * i + 2] * l0)});
+    }
+    for (auto& e : q) e /= norm;
+    for (std::size_t i = 0; i < n; ++i) {
+      ps.x[i] = ps.x0[i] + eps * Vec2(q[3 * i], q[3 * i + 1]);
+      ps.theta[i] = eps * q[3 * i + 2];
+    }
+    op.compute(ps, 0.0, f);
+    // Rayleigh quotient q.Kq / q.Mq and the next iterate M^-1 K q.
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double kx = -f.force[i].x() / eps, ky = -f.force[i].y() / eps, kt = -f.torque[i] / eps;
+      num += q[3 * i] * kx + q[3 * i + 1] * ky + q[3 * i + 2] * kt;
+      den += ps.mass[i] * (q[3 * i] * q[3 * i] + q[3 * i + 1] * q[3 * i + 1]) +
+             ps.inertia[i] * q[3 * i + 2] * q[3 * i + 2];
+      q[3 * i] = kx / ps.mass[i];
+      q[3 * i + 1] = ky / ps.mass[i];
+      q[3 * i + 2] = kt / ps.inertia[i];
+    }
+    lambda = num / den;
+  }
+  return std::sqrt(std::max(lambda, 0.0));
+}
+
+std::string vec_str(const Vec2& v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "(" << v.x() << ", " << v.y() << ")";
+  return s.str();
+}
+
+}  // namespace
+
+double EnergyState::balance_error() const {
+  const double work = work_gravity + work_walls;
+  const double held = kinetic + strain - initial + damping_loss + local_damping_loss;
+  const double scale = std::max({std::abs(work), std::abs(strain), std::abs(kinetic), 1e-300});
+  return std::abs(work - held) / scale;
+}
+
+Simulation::Simulation(const Scene& scene) : scene_(scene) {
+  validate_scene(scene_);
+  for (const auto& m : scene_.materials) {
+    elastic_.push_back(ElasticConstants::from_young(m.youngs_modulus, m.poisson_ratio));
+  }
+  periodic_ = PeriodicX{scene_.domain.periodic_x, scene_.domain.x_min,
+                        scene_.domain.x_max - scene_.domain.x_min};
+  const double re = scene_.lattice.re_ratio * scene_.lattice.l0;
+  if (periodic_.enabled && periodic_.length < 2.0 * re) {
+    throw InputError(scene_.source.string(), 0, "domain.x_max",
+                     "a periodic domain must be at least 2 re = " + std::to_string(2.0 * re) +
+                         " m wide, got " + std::to_string(periodic_.length) + " m");
+  }
+  gravity_ = Vec2(scene_.physics.gravity[0], scene_.physics.gravity[1]);
+  build_particles();
+  const double n0 = geometry::interior_number_density(scene_.lattice.type, scene_.lattice.l0, re);
+  op_ = std::make_unique<MpsElasticOperator>(ps_, elastic_, re, n0, periodic_,
+                                             OperatorForm::kCorrected, scene_.lattice.n0);
+  for (const auto& w : scene_.walls) walls_.emplace_back(w.motion);
+  // Damping reference: the named wall, else the only moving wall.
+  if (!scene_.damping.reference_wall.empty()) {
+    for (std::size_t k = 0; k < scene_.walls.size(); ++k)
+      if (scene_.walls[k].name == scene_.damping.reference_wall) reference_wall_ = static_cast<int>(k);
+  } else {
+    for (std::size_t k = 0; k < walls_.size(); ++k)
+      if (walls_[k].moves()) reference_wall_ = reference_wall_ < 0 ? static_cast<int>(k) : -2;
+    if (reference_wall_ == -2) reference_wall_ = -1;  // validate_scene rejects this when damped
+  }
+  if (scene_.damping.ratio > 0.0) {
+    const double w1 = 2.0 * std::numbers::pi * scene_.damping.f1;
+    const double w2 = 2.0 * std::numbers::pi * scene_.damping.f2;
+    alpha_ = 2.0 * scene_.damping.ratio * w1 * w2 / (w1 + w2);
+    beta_ = 2.0 * scene_.damping.ratio / (w1 + w2);
+  }
+  build_monitors();
+  choose_time_step();
+  x_stage_.assign(ps_.x.begin(), ps_.x.end());
+}
+
+void Simulation::build_particles() {
+  const LatticeType type = scene_.lattice.type;
+  const double l0 = scene_.lattice.l0;
+  const double vol = geometry::site_area(type, l0);
+  struct Candidate {
+    geometry::LatticeSite site;
+    ParticleKind kind;
+    std::int32_t material, zone, wall;
+  };
+  std::vector<Candidate> cand;
+  std::unordered_set<std::int64_t> taken;
+  auto key = [](const geometry::LatticeSite& s) { return (s.j << 32) ^ (s.i & 0xffffffff); };
+  auto fill = [&](double x0, double x1, double y0, double y1, ParticleKind k, std::int32_t mat,
+                  std::int32_t zone, std::int32_t wall, const std::string& what) {
+    std::size_t added = 0;
+    for (const auto& s : geometry::sites_in_rectangle(type, l0, x0, x1, y0, y1)) {
+      if (taken.insert(key(s)).second) {
+        cand.push_back({s, k, mat, zone, wall});
+        ++added;
+      }
+    }
+    if (added == 0) {
+      throw InputError(scene_.source.string(), 0, what,
+                       "the rectangle holds no lattice site that is not already taken "
+                       "(it is smaller than l0 or covered by an earlier region)");
+    }
+  };
+  const auto nb = static_cast<std::int32_t>(scene_.bodies.size());
+  for (std::int32_t b = 0; b < nb; ++b) {
+    const auto& body = scene_.bodies[static_cast<std::size_t>(b)];
+    fill(body.x_min, body.x_max, body.y_min, body.y_max, ParticleKind::kSoil,
+         scene_.material_index(body.material), b, -1, "bodies[" + std::to_string(b) + "]");
+  }
+  for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+    const auto& wall = scene_.walls[w];
+    fill(wall.x_min, wall.x_max, wall.y_min, wall.y_max, ParticleKind::kWall,
+         scene_.material_index(wall.material), nb + static_cast<std::int32_t>(w),
+         static_cast<std::int32_t>(w), "walls[" + std::to_string(w) + "]");
+  }
+  // Ids: row by row from the bottom, left to right (lattice j, then i): neighbours of a
+  // particle lie within a few rows, which keeps the bond loop's accesses local.
+  std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
+    return a.site.j != b.site.j ? a.site.j < b.site.j : a.site.i < b.site.i;
+  });
+  for (const auto& c : cand) {
+    const double rho = scene_.materials[static_cast<std::size_t>(c.material)].density;
+    ps_.add(Vec2(c.site.x, c.site.y), c.kind, c.material, c.zone, c.wall, vol, rho * vol,
+            rho * vol * l0 * l0 / 6.0);
+    if (c.kind == ParticleKind::kSoil) ++soil_count_;
+  }
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (!ps_.is_soil(i)) wall_particles_.push_back(i);
+}
+
+void Simulation::build_monitors() {
+  for (const auto& m : scene_.monitors) {
+    const Vec2 p(m.position[0], m.position[1]);
+    MonitorPoint mp;
+    mp.name = m.name;
+    double best = std::numeric_limits<double>::max();
+    for (std::size_t i = 0; i < ps_.size(); ++i) {
+      if (!ps_.is_soil(i)) continue;
+      const double d = (ps_.x0[i] - p).norm();
+      if (d < best) {
+        best = d;
+        mp.particle = i;
+      }
+    }
+    mp.snap_distance = best;
+    monitors_.push_back(mp);
+  }
+  monitor_v_prev_.assign(monitors_.size(), Vec2::Zero());
+  monitor_acc_.assign(monitors_.size(), Vec2::Zero());
+}
+
+void Simulation::choose_time_step() {
+  const double l0 = scene_.lattice.l0;
+  const double re = scene_.lattice.re_ratio * l0;
+  const double n0 = op_->n0();
+  double cp_max = 0.0, omega_max = 0.0;
+  for (std::size_t k = 0; k < elastic_.size(); ++k) {
+    const double rho = scene_.materials[k].density;
+    cp_max = std::max(cp_max, std::sqrt((elastic_[k].lambda + 2.0 * elastic_[k].mu) / rho));
+    omega_max = std::max(omega_max,
+                         max_frequency(scene_.lattice.type, l0, re, n0, elastic_[k], rho));
+  }
+  dt_.omega_max = omega_max;
+  dt_.dt_courant = scene_.time.courant * l0 / cp_max;
+  const double xi = 0.5 * beta_ * omega_max;
+  dt_.dt_stability = 0.9 * (2.0 / omega_max) * (std::sqrt(1.0 + xi * xi) - xi);
+  dt_.courant_critical = 2.0 / omega_max * cp_max / l0;
+  if (scene_.time.dt) {
+    dt_.dt = *scene_.time.dt;
+    dt_.limit = "fixed";
+  } else if (dt_.dt_courant <= dt_.dt_stability) {
+    dt_.dt = dt_.dt_courant;
+    dt_.limit = "courant";
+  } else {
+    dt_.dt = dt_.dt_stability;
+    dt_.limit = "stability";
+  }
+}
+
+void Simulation::begin_stage(const std::string& name) {
+  stage_ = name;
+  time_ = 0.0;
+  steps_ = 0;
+  work_walls_ = loss_rayleigh_ = loss_local_ = 0.0;
+  for (auto& w : walls_) w.reset(dt_.dt);
+  for (std::size_t i : wall_particles_) {
+    const auto& w = walls_[static_cast<std::size_t>(ps_.wall[i])];
+    ps_.x[i] = ps_.x0[i] + w.displacement();
+    ps_.v[i] = w.velocity();
+  }
+  x_stage_.assign(ps_.x.begin(), ps_.x.end());
+  double ke = 0.0;
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    if (!ps_.is_soil(i)) continue;
+    ke += 0.5 * (ps_.mass[i] * ps_.v[i].squaredNorm() + ps_.inertia[i] * ps_.omega[i] * ps_.omega[i]);
+  }
+  initial_energy_ = ke + op_->strain_energy(ps_);
+  energy_ = EnergyState{};
+  energy_.kinetic = ke;
+  energy_.strain = initial_energy_ - ke;
+  energy_.initial = initial_energy_;
+  for (std::size_t k = 0; k < monitors_.size(); ++k) {
+    monitor_v_prev_[k] = ps_.v[monitors_[k].particle];
+    monitor_acc_[k].setZero();
+  }
+}
+
+void Simulation::step(bool geostatic, bool record_energy) {
+  const double dt = dt_.dt;
+  const double beta = geostatic ? 0.0 : beta_;
+  const double alpha = geostatic ? 0.0 : alpha_;
+  const double alpha_local = scene_.geostatic.local_damping;
+
+  // Energies at t_n need positions before the update.
+  double strain_n = 0.0, work_gravity_n = 0.0;
+  if (record_energy) {
+    strain_n = op_->strain_energy(ps_);
+    work_gravity_n = gravity_work();
+  }
+
+  // Phase: forces at x_n, theta_n (damping on the rates at n - 1/2).
+  op_->compute(ps_, beta, forces_);
+  const bool damped = !forces_.force_damp.empty();
+
+  // Phase: walls to n + 1.
+  Vec2 ref_v_old = Vec2::Zero(), ref_v_new = Vec2::Zero();
+  if (reference_wall_ >= 0) ref_v_old = walls_[static_cast<std::size_t>(reference_wall_)].velocity();
+  std::vector<Vec2> wall_v_old(walls_.size());
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    wall_v_old[w] = walls_[w].velocity();
+    if (!geostatic) walls_[w].advance(time_, dt);
+  }
+  if (reference_wall_ >= 0) {
+    ref_v_new = walls_[static_cast<std::size_t>(reference_wall_)].velocity();
+    base_acc_ = walls_[static_cast<std::size_t>(reference_wall_)].acceleration();
+  }
+  const Vec2 ref_acc = (ref_v_new - ref_v_old) / dt;
+
+  // Phase: update soil particles, in fixed blocks for deterministic sums.
+  const std::size_t n = ps_.size();
+  const std::size_t nb = (n + kBlock - 1) / kBlock;
+  std::vector<double> blk_ray(nb, 0.0), blk_loc(nb, 0.0), blk_ke(nb, 0.0), blk_unb(nb, 0.0);
+  std::vector<std::int64_t> blk_bad(nb, -1);
+  const DomainSpec& dom = scene_.domain;
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t b = 0; b < nb; ++b) {
+    double ray = 0.0, loc = 0.0, ke = 0.0, unb = 0.0;
+    std::int64_t bad = -1;
+    const std::size_t end = std::min(n, (b + 1) * kBlock);
+    for (std::size_t i = b * kBlock; i < end; ++i) {
+      if (ps_.kind[i] != ParticleKind::kSoil) continue;
+      const double m = ps_.mass[i], inert = ps_.inertia[i];
+      Vec2 f = forces_.force[i] + m * gravity_;
+      double tq = forces_.torque[i];
+      const Vec2 v_old = ps_.v[i];
+      const double w_old = ps_.omega[i];
+      Vec2 v_new;
+      double w_new;
+      if (geostatic) {
+        unb = std::max(unb, f.norm());
+        // Cundall's local damping: a force opposing the velocity, proportional to |F|.
+        const Vec2 fl(-alpha_local * std::abs(f.x()) * (v_old.x() > 0 ? 1.0 : v_old.x() < 0 ? -1.0 : 0.0),
+                      -alpha_local * std::abs(f.y()) * (v_old.y() > 0 ? 1.0 : v_old.y() < 0 ? -1.0 : 0.0));
+        const double tl = -alpha_local * std::abs(tq) * (w_old > 0 ? 1.0 : w_old < 0 ? -1.0 : 0.0);
+        v_new = v_old + dt / m * (f + fl);
+        w_new = w_old + dt / inert * (tq + tl);
+        const Vec2 vc = 0.5 * (v_old + v_new);
+        loc -= dt * (fl.dot(vc) + tl * 0.5 * (w_old + w_new));
+      } else {
+        if (damped) {
+          f += forces_.force_damp[i];
+          tq += forces_.torque_damp[i];
+        }
+        // Mass-proportional damping on the velocity relative to the reference wall,
+        // centred in time: dv_rel/dt = F/m - a_ref - alpha v_rel.
+        const Vec2 vr_old = v_old - ref_v_old;
+        const double c = 0.5 * alpha * dt;
+        const Vec2 vr_new = ((1.0 - c) * vr_old + dt * (f / m - ref_acc)) / (1.0 + c);
+        v_new = vr_new + ref_v_new;
+        w_new = ((1.0 - c) * w_old + dt * tq / inert) / (1.0 + c);
+        const Vec2 vc = 0.5 * (v_old + v_new);
+        const double wc = 0.5 * (w_old + w_new);
+        // Power of the damping forces on the particle, booked as a loss.
+        double p = -alpha * m * (0.5 * (vr_old + vr_new)).dot(vc) - alpha * inert * wc * wc;
+        if (damped) p += forces_.force_damp[i].dot(vc) + forces_.torque_damp[i] * wc;
+        ray -= dt * p;
+      }
+      if (record_energy) {
+        ke += 0.5 * (m * v_old.dot(v_new) + inert * w_old * w_new);
+      }
+      ps_.v[i] = v_new;
+      ps_.omega[i] = w_new;
+      ps_.x[i] += dt * v_new;
+      ps_.theta[i] += dt * w_new;
+      const Vec2& xn = ps_.x[i];
+      const bool finite = std::isfinite(xn.x()) && std::isfinite(xn.y()) &&
+                          std::isfinite(ps_.theta[i]) && std::isfinite(w_new);
+      const bool inside = xn.y() >= dom.y_min && xn.y() <= dom.y_max &&
+                          (dom.periodic_x || (xn.x() >= dom.x_min && xn.x() <= dom.x_max));
+      if ((!finite || !inside) && bad < 0) bad = static_cast<std::int64_t>(i);
+    }
+    blk_ray[b] = ray;
+    blk_loc[b] = loc;
+    blk_ke[b] = ke;
+    blk_unb[b] = unb;
+    blk_bad[b] = bad;
+  }
+  double ray = 0.0, loc = 0.0, ke = 0.0, unb = 0.0;
+  std::int64_t bad = -1;
+  for (std::size_t b = 0; b < nb; ++b) {
+    ray += blk_ray[b];
+    loc += blk_loc[b];
+    ke += blk_ke[b];
+    unb = std::max(unb, blk_unb[b]);
+    if (bad < 0) bad = blk_bad[b];
+  }
+  const double loss_rayleigh_prev = loss_rayleigh_, loss_local_prev = loss_local_;
+  loss_rayleigh_ += ray;
+  loss_local_ += loc;
+  max_unbalanced_ = unb;
+
+  // Walls: work of the prescribed motion against the particle forces, then move.
+  double work = 0.0;
+  for (std::size_t i : wall_particles_) {
+    const auto w = static_cast<std::size_t>(ps_.wall[i]);
+    const Vec2 v_new = walls_[w].velocity();
+    const Vec2 vc = 0.5 * (wall_v_old[w] + v_new);
+    Vec2 f = forces_.force[i];
+    if (damped) {
+      f += forces_.force_damp[i];
+      // The damping force on a wall particle dissipates too (its reaction is the motor's).
+      loss_rayleigh_ -= dt * forces_.force_damp[i].dot(vc);
+    }
+    work -= dt * f.dot(vc);
+    ps_.v[i] = v_new;
+    ps_.x[i] = ps_.x0[i] + walls_[w].displacement();
+  }
+  const double work_walls_prev = work_walls_;
+  work_walls_ += work;
+
+  // Monitors: acceleration of this step.
+  for (std::size_t k = 0; k < monitors_.size(); ++k) {
+    const Vec2 v_new = ps_.v[monitors_[k].particle];
+    monitor_acc_[k] = (v_new - monitor_v_prev_[k]) / dt;
+    monitor_v_prev_[k] = v_new;
+  }
+  if (record_energy) {
+    // The step's increments are centred on t_n: half of each belongs before t_n.
+    EnergyState& e = energy_;
+    e.time = time_;
+    e.kinetic = ke;
+    e.strain = strain_n;
+    e.work_gravity = work_gravity_n;
+    e.work_walls = 0.5 * (work_walls_prev + work_walls_);
+    e.damping_loss = 0.5 * (loss_rayleigh_prev + loss_rayleigh_);
+    e.local_damping_loss = 0.5 * (loss_local_prev + loss_local_);
+    e.initial = initial_energy_;
+  }
+
+  time_ += dt;
+  ++steps_;
+  ++total_steps_;
+  if (bad >= 0) check_state(bad);
+}
+
+void Simulation::check_state(std::int64_t first_bad) const {
+  const auto i = static_cast<std::size_t>(first_bad);
+  const Vec2& x = ps_.x[i];
+  std::ostringstream s;
+  s.precision(6);
+  s << "run unstable at step " << total_steps_ << " (stage " << stage_ << ", t = " << time_
+    << " s): particle " << i << " at " << vec_str(x) << " ";
+  if (!std::isfinite(x.x()) || !std::isfinite(x.y()) || !std::isfinite(ps_.theta[i]) ||
+      !std::isfinite(ps_.omega[i])) {
+    s << "has a non-finite position or rotation (velocity " << vec_str(ps_.v[i]) << ", theta "
+      << ps_.theta[i] << ")";
+  } else {
+    const DomainSpec& d = scene_.domain;
+    s << "left the domain [" << d.x_min << ", " << d.x_max << "] x [" << d.y_min << ", " << d.y_max
+      << "] (velocity " << vec_str(ps_.v[i]) << ")";
+  }
+  s << "; dt = " << dt_.dt << " s (" << dt_.limit << " limit; the operator's stable Courant number is "
+    << dt_.courant_critical << ")";
+  throw RunError(s.str());
+}
+
+double Simulation::gravity_work() const {
+  std::vector<double> wg(ps_.size(), 0.0);
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (ps_.is_soil(i)) wg[i] = ps_.mass[i] * gravity_.dot(ps_.x[i] - x_stage_[i]);
+  return deterministic_sum(wg);
+}
+
+GeostaticResult Simulation::run_geostatic(Observer* obs) {
+  GeostaticResult r;
+  begin_stage("geostatic");
+  if (!scene_.geostatic.enabled) return r;
+  double mean_weight = 0.0;
+  for (std::size_t i = 0; i < ps_.size(); ++i)
+    if (ps_.is_soil(i)) mean_weight += ps_.mass[i] * gravity_.norm();
+  mean_weight /= static_cast<double>(std::max<std::size_t>(soil_count_, 1));
+  if (mean_weight <= 0.0) mean_weight = 1.0;
+  constexpr int kCheckEvery = 25;
+  while (r.steps < scene_.geostatic.max_steps) {
+    const bool check = (r.steps + 1) % kCheckEvery == 0;
+    step(true, check);
+    ++r.steps;
+    if (obs && r.steps % 500 == 0) obs->on_progress(*this, 0.0);
+    if (check) {
+      const EnergyState e = energy();
+      r.force_ratio = max_unbalanced_ / mean_weight;
+      r.kinetic_ratio = e.kinetic / std::max(std::abs(e.work_gravity), 1e-300);
+      if (r.force_ratio < scene_.geostatic.force_tolerance &&
+          r.kinetic_ratio < scene_.geostatic.kinetic_tolerance) {
+        r.converged = true;
+        break;
+      }
+    }
+  }
+  if (obs) obs->on_snapshot(*this);
+  // Keep positions, rotations, bonds and stresses; restart motion and displacements.
+  for (std::size_t i = 0; i < ps_.size(); ++i) {
+    ps_.x_ref[i] = ps_.x[i];
+    if (ps_.is_soil(i)) {
+      ps_.v[i].setZero();
+      ps_.omega[i] = 0.0;
+    }
+  }
+  return r;
+}
+
+void Simulation::run_dynamic(Observer* obs) {
+  begin_stage("dynamic");
+  const double t_end = scene_.time.duration;
+  const double dt = dt_.dt;
+  const auto n_steps = static_cast<std::int64_t>(std::ceil(t_end / dt - 1e-9));
+  const double h_int = scene_.output.history_interval;
+  const double s_int = scene_.output.snapshot_interval;
+  double next_history = 0.0, next_snapshot = s_int > 0.0 ? s_int : t_end * 2.0 + 1.0;
+  if (obs) {
+    obs->on_history(*this);
+    obs->on_snapshot(*this);
+  }
+  next_history = h_int;
+  for (std::int64_t k = 0; k < n_steps; ++k) {
+    const double t_next = time_ + dt;
+    const bool last = k + 1 == n_steps;
+    const bool history = last || h_int <= 0.0 || t_next >= next_history - 1e-12 * dt;
+    step(false, history);
+    if (obs && history) {
+      obs->on_history(*this);
+      while (next_history <= time_ + 1e-12 * dt) next_history += h_int > 0.0 ? h_int : dt;
+    }
+    if (obs && !last && time_ >= next_snapshot - 1e-12 * dt) {
+      obs->on_snapshot(*this);
+      while (next_snapshot <= time_ + 1e-12 * dt) next_snapshot += s_int;
+    }
+    if (obs && (k % 256 == 255)) obs->on_progress(*this, t_end);
+  }
+  if (obs) obs->on_snapshot(*this);
+}
+
+// Monitor values refer to t_n = time() - dt, the centre of the last step, like the energies.
+Vec2 Simulation::monitor_displacement(std::size_t k) const {
+  const std::size_t i = monitors_[k].particle;
+  return ps_.x[i] - (steps_ > 0 ? Vec2(dt_.dt * ps_.v[i]) : Vec2(Vec2::Zero())) - ps_.x_ref[i];
+}
+Vec2 Simulation::monitor_velocity(std::size_t k) const {
+  return ps_.v[monitors_[k].particle] - 0.5 * dt_.dt * monitor_acc_[k];
+}
+Vec2 Simulation::monitor_acceleration(std::size_t k) const { return monitor_acc_[k]; }
+Vec2 Simulation::base_acceleration() const { return base_acc_; }
+
+void Simulation::snapshot_fields(SnapshotFields& out) const {
+  const std::size_t n = ps_.size();
+  out.position.resize(2 * n);
+  out.displacement.resize(2 * n);
+  out.velocity.resize(2 * n);
+  out.rotation.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.position[2 * i] = ps_.x[i].x();
+    out.position[2 * i + 1] = ps_.x[i].y();
+    const Vec2 d = ps_.x[i] - ps_.x_ref[i];
+    out.displacement[2 * i] = d.x();
+    out.displacement[2 * i + 1] = d.y();
+    out.velocity[2 * i] = ps_.v[i].x();
+    out.velocity[2 * i + 1] = ps_.v[i].y();
+    out.rotation[i] = ps_.theta[i];
+  }
+  op_->strain_stress(ps_, out.strain, out.stress);
+}
+
+}  // namespace embank::solver

@@ -1,0 +1,222 @@
+// Whole-simulation properties: conservation, determinism across threads, diagnosis.
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "embank/core/error.h"
+#include "embank/solver/simulation.h"
+
+namespace embank::solver {
+namespace {
+
+Scene block_scene(double width, double height, double l0) {
+  Scene s;
+  s.lattice.l0 = l0;
+  MaterialSpec m;
+  m.name = "soil";
+  m.youngs_modulus = 1e7;
+  m.poisson_ratio = 0.3;
+  m.density = 1800.0;
+  s.materials.push_back(m);
+  s.domain = {-10 * width, 10 * width, -10 * height, 10 * height, false};
+  BodySpec b;
+  b.name = "block";
+  b.material = "soil";
+  b.x_min = 0.0;
+  b.x_max = width;
+  b.y_min = 0.0;
+  b.y_max = height;
+  s.bodies.push_back(b);
+  s.physics.gravity = {0.0, 0.0};
+  s.time.duration = 1.0;
+  return s;
+}
+
+void randomise(Simulation& sim, double speed, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-speed, speed);
+  auto& ps = sim.particles();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    ps.v[i] = Vec2(u(rng), u(rng));
+    ps.omega[i] = u(rng) / sim.scene().lattice.l0;
+  }
+}
+
+struct Momenta {
+  Vec2 p = Vec2::Zero();
+  double l = 0.0, scale_p = 0.0, scale_l = 0.0;
+};
+
+Momenta momenta(const ParticleSet& ps) {
+  Momenta m;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    m.p += ps.mass[i] * ps.v[i];
+    m.scale_p += ps.mass[i] * ps.v[i].norm();
+    const double lx = ps.mass[i] * (ps.x[i].x() * ps.v[i].y() - ps.x[i].y() * ps.v[i].x());
+    m.l += lx + ps.inertia[i] * ps.omega[i];
+    m.scale_l += std::abs(lx) + std::abs(ps.inertia[i] * ps.omega[i]);
+  }
+  return m;
+}
+
+// Linear and angular momentum (orbital + spin) of a free body are constant to round-off:
+// the pair forces are antisymmetric and the spin torques balance their moments (9)-(12).
+TEST(Simulation, FreeBodyConservesMomentum) {
+  for (double h : {0.0, 0.05}) {
+    Scene s = block_scene(3.0, 2.0, 0.1);
+    s.damping.ratio = h;  // stiffness-proportional damping is internal too; mass part acts on v
+    s.damping.f1 = 1.0;
+    s.damping.f2 = 50.0;
+    Simulation sim(s);
+    randomise(sim, 0.05, 1);
+    sim.begin_stage("dynamic");
+    const Momenta m0 = momenta(sim.particles());
+    for (int k = 0; k < 300; ++k) sim.step(false, false);
+    const Momenta m1 = momenta(sim.particles());
+    if (h == 0.0) {
+      EXPECT_LT((m1.p - m0.p).norm() / m0.scale_p, 1e-13);
+      EXPECT_LT(std::abs(m1.l - m0.l) / m0.scale_l, 1e-13);
+    } else {
+      // Mass-proportional damping removes momentum; the internal (stiffness) part does not,
+      // so only the part lost to alpha m v is checked against its own bookkeeping elsewhere.
+      EXPECT_LT(m1.scale_p, m0.scale_p);
+    }
+  }
+}
+
+// Undamped free vibration: kinetic + strain energy stays constant (leapfrog: bounded
+// oscillation, no drift). The drift over 2000 steps is stated by the assertion bound.
+TEST(Simulation, UndampedFreeVibrationConservesEnergy) {
+  Scene s = block_scene(2.0, 1.0, 0.1);
+  Simulation sim(s);
+  randomise(sim, 1e-3, 2);
+  sim.begin_stage("dynamic");
+  double e0 = -1.0, worst = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    sim.step(false, k % 20 == 0);
+    if (k % 20 == 0) {
+      const double e = sim.energy().kinetic + sim.energy().strain;
+      if (e0 < 0.0) e0 = e;
+      worst = std::max(worst, std::abs(e - e0) / e0);
+    }
+  }
+  EXPECT_LT(worst, 2e-3) << "relative energy excursion " << worst;
+  EXPECT_LT(sim.energy().balance_error(), 2e-3);
+}
+
+// Results do not depend on the number of threads: gather-style kernels and fixed-order
+// reductions. The block is above the parallel threshold so that two threads really run.
+TEST(Simulation, BitwiseIdenticalWithOneAndTwoThreads) {
+  auto run = [](int threads) {
+    omp_set_num_threads(threads);
+    Scene s = block_scene(6.0, 4.0, 0.1);  // about 2800 particles
+    s.damping.ratio = 0.05;
+    s.damping.f1 = 2.0;
+    s.damping.f2 = 20.0;
+    s.physics.gravity = {0.0, -9.81};
+    WallSpec base;
+    base.name = "base";
+    base.material = "soil";
+    base.x_min = 0.0;
+    base.x_max = 6.0;
+    base.y_min = -0.4;
+    base.y_max = 0.0;
+    base.motion.type = MotionType::kRicker;
+    base.motion.amplitude = 2.0;
+    base.motion.frequency = 10.0;
+    base.motion.t0 = 0.01;
+    s.walls.push_back(base);
+    Simulation sim(s);
+    randomise(sim, 1e-3, 3);
+    sim.begin_stage("dynamic");
+    for (int k = 0; k < 120; ++k) sim.step(false, k % 10 == 0);
+    return std::make_pair(sim.particles().x, sim.energy().strain);
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  omp_set_num_threads(1);
+  ASSERT_GT(one.first.size(), 2048u);
+  ASSERT_EQ(one.first.size(), two.first.size());
+  for (std::size_t i = 0; i < one.first.size(); ++i) {
+    ASSERT_EQ(one.first[i].x(), two.first[i].x()) << i;
+    ASSERT_EQ(one.first[i].y(), two.first[i].y()) << i;
+  }
+  EXPECT_EQ(one.second, two.second);
+}
+
+// A body moving rigidly with the base feels no mass-proportional damping: the damping
+// acts on the velocity relative to the base (formulation.md, Damping).
+TEST(Simulation, RigidMotionWithTheBaseIsNotDamped) {
+  Scene s = block_scene(2.0, 1.0, 0.1);
+  s.damping.ratio = 0.2;
+  s.damping.f1 = 1.0;
+  s.damping.f2 = 10.0;
+  WallSpec base;
+  base.name = "base";
+  base.material = "soil";
+  base.x_min = 0.0;
+  base.x_max = 2.0;
+  base.y_min = -0.4;
+  base.y_max = 0.0;
+  // Velocity 1 m/s in x, constant over the test (a sine at its crest).
+  base.motion.type = MotionType::kSine;
+  base.motion.quantity = MotionQuantity::kVelocity;
+  base.motion.amplitude = 1.0;
+  base.motion.frequency = 1e-6;
+  base.motion.t0 = -0.25e6;
+  s.walls.push_back(base);
+  Simulation sim(s);
+  sim.begin_stage("dynamic");
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) sim.particles().v[i] = Vec2(1.0, 0.0);
+  for (int k = 0; k < 200; ++k) sim.step(false, false);
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+    EXPECT_NEAR(sim.particles().v[i].x(), 1.0, 1e-9) << i;
+    EXPECT_NEAR(sim.particles().v[i].y(), 0.0, 1e-9) << i;
+  }
+}
+
+// An unstable run stops with a diagnosis naming the step, time, particle and quantity.
+TEST(Simulation, InstabilityStopsWithDiagnosis) {
+  Scene s = block_scene(1.0, 1.0, 0.1);
+  Simulation probe(s);
+  s.time.dt = 20.0 * probe.time_step().dt_stability;
+  s.domain = {-2.0, 3.0, -2.0, 3.0, false};
+  Simulation sim(s);
+  randomise(sim, 1e-3, 4);
+  sim.begin_stage("dynamic");
+  try {
+    for (int k = 0; k < 10000; ++k) sim.step(false, false);
+    FAIL() << "no instability detected";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("step"), std::string::npos) << m;
+    EXPECT_NE(m.find("t = "), std::string::npos) << m;
+    EXPECT_NE(m.find("particle"), std::string::npos) << m;
+    EXPECT_TRUE(m.find("left the domain") != std::string::npos || m.find("non-finite") != std::string::npos) << m;
+  }
+}
+
+// The automatic step is the smaller of the Courant and the stability limits and the
+// stability limit shrinks with stiffness-proportional damping as (sqrt(1+xi^2) - xi).
+TEST(Simulation, AutomaticTimeStepLimits) {
+  Scene s = block_scene(1.0, 1.0, 0.1);
+  s.time.courant = 0.9;
+  Simulation undamped(s);
+  const auto& a = undamped.time_step();
+  EXPECT_GT(a.omega_max, 0.0);
+  EXPECT_DOUBLE_EQ(a.dt, std::min(a.dt_courant, a.dt_stability));
+  s.damping.ratio = 0.1;
+  s.damping.f1 = 10.0;
+  s.damping.f2 = 1000.0;
+  Simulation damped(s);
+  const auto& b = damped.time_step();
+  const double xi = 0.5 * damped.rayleigh_beta() * b.omega_max;
+  EXPECT_NEAR(b.dt_stability / a.dt_stability, std::sqrt(1 + xi * xi) - xi, 1e-12);
+  EXPECT_LT(b.dt_stability, a.dt_stability);
+}
+
+}  // namespace
+}  // namespace embank::solver

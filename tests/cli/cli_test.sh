@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# Command-line behaviour: exit codes, --json output, results files. One case per call:
+#   cli_test.sh EMBANK DATA_DIR CASE
+set -uo pipefail
+embank=$1
+data=$2
+case=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+py=/usr/bin/python3
+[ -x "$py" ] || py=python3
+
+case "$case" in
+  run_json)
+    "$embank" run "$data/scenes/tiny.toml" -o "$tmp/out" --json >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ $rc -eq 0 ] || fail "exit code $rc: $(cat "$tmp/stderr")"
+    # Exactly one JSON object on stdout, with the summary keys.
+    "$py" - "$tmp/stdout" <<'PY' || fail "stdout is not one JSON object with the summary keys"
+import json, sys
+text = open(sys.argv[1]).read()
+obj = json.loads(text)
+assert isinstance(obj, dict)
+for k in ("particles", "steps", "dt", "wall_s", "monitors"):
+    assert k in obj, k
+assert "top" in obj["monitors"]
+assert text.strip().count("\n") == 0
+PY
+    [ -s "$tmp/out/results.h5" ] || fail "no results.h5"
+    [ -s "$tmp/out/results.xdmf" ] || fail "no results.xdmf"
+    [ -s "$tmp/out/summary.json" ] || fail "no summary.json"
+    if command -v h5dump >/dev/null; then
+      h5dump -a /status "$tmp/out/results.h5" | grep -q completed || fail "status attribute is not completed"
+    fi
+    ;;
+  unstable_exit1)
+    "$embank" run "$data/scenes/unstable.toml" -o "$tmp/out" --no-progress >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ $rc -eq 1 ] || fail "exit code $rc, expected 1"
+    grep -q "step" "$tmp/stderr" && grep -q "particle" "$tmp/stderr" || fail "no diagnosis: $(cat "$tmp/stderr")"
+    [ -s "$tmp/out/results.h5" ] || fail "no results file after the failure"
+    if command -v h5dump >/dev/null; then
+      h5dump -a /status "$tmp/out/results.h5" | grep -q failed || fail "status attribute is not failed"
+      h5dump -a /diagnosis "$tmp/out/results.h5" | grep -q "particle" || fail "no diagnosis attribute"
+    fi
+    ;;
+  bad_scene_exit2)
+    "$embank" scene check "$data/scenes/bad_nu.toml" >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ $rc -eq 2 ] || fail "exit code $rc, expected 2"
+    grep -q "bad_nu.toml:12" "$tmp/stderr" || fail "message lacks file:line: $(cat "$tmp/stderr")"
+    grep -q "materials\[0\].nu" "$tmp/stderr" || fail "message lacks the key path: $(cat "$tmp/stderr")"
+    "$embank" run "$data/scenes/bad_nu.toml" -o "$tmp/out" --json >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ $rc -eq 2 ] || fail "run: exit code $rc, expected 2"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert o["exit_code"]==2' "$tmp/stdout" \
+      || fail "run --json did not print one error object"
+    ;;
+  missing_file_exit2)
+    "$embank" scene check "$tmp/nope.toml" >/dev/null 2>"$tmp/stderr"
+    rc=$?
+    [ $rc -eq 2 ] || fail "exit code $rc, expected 2"
+    grep -q "nope.toml" "$tmp/stderr" || fail "message does not name the file"
+    ;;
+  usage_exit2)
+    "$embank" frobnicate >/dev/null 2>&1
+    [ $? -eq 2 ] || fail "unknown subcommand: expected exit 2"
+    "$embank" verify nosuchcase >/dev/null 2>"$tmp/stderr"
+    [ $? -eq 2 ] || fail "unknown verify case: expected exit 2"
+    grep -q "patch" "$tmp/stderr" || fail "unknown case message does not list the cases"
+    ;;
+  check_json)
+    "$embank" scene check "$data/scenes/tiny.toml" --json >"$tmp/stdout" || fail "scene check failed"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert o["lattice"]["re_ratio"]==2.9; assert o["time"]["courant"]==0.2' "$tmp/stdout" \
+      || fail "resolved scene lacks the defaults"
+    "$embank" scene schema --json >"$tmp/schema" || fail "schema --json failed"
+    "$py" -c 'import json,sys; json.load(open(sys.argv[1]))' "$tmp/schema" || fail "schema is not JSON"
+    ;;
+  *)
+    fail "unknown case $case"
+    ;;
+esac
+echo "ok: $case"
