@@ -163,6 +163,7 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   summary["dt_limit"] = dt.limit;
   summary["results"] = h5.string();
   summary["xdmf"] = writer.xdmf_path().string();
+  const auto t_steps = Clock::now();
   try {
     if (scene.geostatic.enabled) {
       const auto g = sim.run_geostatic(&obs);
@@ -186,17 +187,20 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
     }
     writer.set_attribute("status", "failed");
     writer.set_attribute("diagnosis", e.what());
-    writer.flush();
+    writer.close();
     throw;
   }
-  writer.flush();
+  const double step_wall = std::chrono::duration<double>(Clock::now() - t_steps).count();
+  writer.close();
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   summary["steps"] = sim.total_steps();
   summary["wall_s"] = wall;
   summary["snapshots"] = obs.snapshots();
   summary["energy_balance_error"] = obs.energy_error();
+  summary["setup_wall_s"] = std::chrono::duration<double>(t_steps - t0).count();
+  summary["stages_wall_s"] = step_wall;  // time stepping and output, without setup
   summary["particle_steps_per_s"] =
-      static_cast<double>(sim.particles().size()) * static_cast<double>(sim.total_steps()) / wall;
+      static_cast<double>(sim.particles().size()) * static_cast<double>(sim.total_steps()) / step_wall;
   nlohmann::json mon = nlohmann::json::object();
   for (std::size_t k = 0; k < sim.monitors().size(); ++k) {
     const auto d = sim.monitor_displacement(k), v = sim.monitor_velocity(k);

@@ -38,7 +38,7 @@ struct Snapshot {
   const double* displacement = nullptr;  ///< [m] 2 per particle
   const double* velocity = nullptr;      ///< [m/s] 2 per particle
   const double* stress = nullptr;        ///< [Pa] 4 per particle: xx yy xy zz
-  const double* strain = nullptr;        ///< [-] 3 per particle: xx yy xy (engineering: tensor xy)
+  const double* strain = nullptr;        ///< [-] 3 per particle: xx yy xy (tensor components, not engineering shear)
   const double* rotation = nullptr;      ///< [rad] 1 per particle
 };
 
