@@ -34,14 +34,6 @@ if(EMBANK_NATIVE)
   target_compile_options(embank_tuning INTERFACE -march=native)
 endif()
 
-# Version string stamped into results files and the verification cache.
-execute_process(COMMAND git describe --always --dirty --abbrev=12
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE EMBANK_GIT_DESCRIBE
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT EMBANK_GIT_DESCRIBE)
-  set(EMBANK_GIT_DESCRIBE "unknown")
-endif()
-
 enable_testing()
 include(GoogleTest)
 
