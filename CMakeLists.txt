@@ -25,6 +25,13 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
 find_package(GTest REQUIRED CONFIG)
 find_package(benchmark CONFIG)
+find_package(GSL REQUIRED)
+# gmsh ships no CMake config and no .pc file (../shared/docs/dependencies.md).
+find_path(GMSH_INCLUDE_DIR NAMES gmsh.h REQUIRED)
+find_library(GMSH_LIBRARY NAMES gmsh REQUIRED)
+add_library(gmsh::gmsh UNKNOWN IMPORTED)
+set_target_properties(gmsh::gmsh PROPERTIES IMPORTED_LOCATION "${GMSH_LIBRARY}"
+  INTERFACE_INCLUDE_DIRECTORIES "${GMSH_INCLUDE_DIR}")
 
 add_library(embank_warnings INTERFACE)
 target_compile_options(embank_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -50,7 +57,7 @@ endfunction()
 
 set(EMBANK_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Shared data folder (EMBANK_SHARED)")
 
-foreach(dir core geometry solver postproc apps tests)
+foreach(dir core geometry seismic solver postproc apps tests)
   add_subdirectory(${dir})
 endforeach()
 if(benchmark_FOUND)

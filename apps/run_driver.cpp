@@ -143,6 +143,12 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
                "stability %.4g s, stable C = %.3f)\n",
                sim.particles().size(), sim.soil_count(), sim.elastic().bond_count() / 2, dt.dt,
                dt.limit.c_str(), dt.dt_courant, dt.dt_stability, dt.courant_critical);
+  if (dt.limit == "fixed" && dt.dt > dt.dt_stability / 0.9) {
+    std::fprintf(stderr,
+                 "embank run: warning: the fixed dt = %.4g s exceeds the stability limit %.4g s of "
+                 "this lattice and material; the run will likely go unstable\n",
+                 dt.dt, dt.dt_stability / 0.9);
+  }
   for (const auto& m : sim.monitors()) {
     std::fprintf(stderr, "  monitor %s -> particle %zu (%.3g m away)\n", m.name.c_str(), m.particle,
                  m.snap_distance);
@@ -150,7 +156,9 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   const auto h5 = opt.out_dir / "results.h5";
   postproc::ResultsWriter writer(h5, make_header(scene, sim));
   RunObserver obs(writer, sim, opt.progress);
-  obs.on_snapshot(sim);  // the initial state
+  // The lattice before gravity; without a geostatic stage the dynamic stage's first
+  // snapshot is that state already.
+  if (scene.geostatic.enabled) obs.on_snapshot(sim);
 
   nlohmann::json summary;
   summary["scene"] = scene.source.string();

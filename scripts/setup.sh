@@ -13,6 +13,8 @@ packages=(
   nlohmann-json3-dev   # --json output, summary.json, verification cache
   libgtest-dev         # unit tests
   libbenchmark-dev     # bench/
+  libgsl-dev           # seismic/: signal processing and special functions
+  libgmsh-dev gmsh     # geometry/: embankment sections and .geo/.msh import
 )
 
 missing=()

@@ -1,1 +1,1 @@
-embank_add_test(geometry_tests SOURCES lattice_test.cpp LIBS embank_geometry LABELS unit)
+embank_add_test(geometry_tests SOURCES lattice_test.cpp LIBS embank_lattice LABELS unit)

@@ -6,10 +6,10 @@
 #include <numbers>
 #include <random>
 #include <sstream>
-#include <unordered_set>
 
 #include "embank/core/error.h"
 #include "embank/geometry/lattice.h"
+#include "embank/geometry/particle_lattice.h"
 
 namespace embank::solver {
 namespace {
@@ -82,7 +82,10 @@ double EnergyState::balance_error() const {
   return std::abs(work - held) / scale;
 }
 
-Simulation::Simulation(const Scene& scene) : scene_(scene) {
+Simulation::Simulation(const Scene& scene)
+    : Simulation(scene, geometry::rectangles_lattice(scene)) {}
+
+Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& lattice) : scene_(scene) {
   validate_scene(scene_);
   for (const auto& m : scene_.materials) {
     elastic_.push_back(ElasticConstants::from_young(m.youngs_modulus, m.poisson_ratio));
@@ -96,7 +99,7 @@ Simulation::Simulation(const Scene& scene) : scene_(scene) {
                          " m wide, got " + std::to_string(periodic_.length) + " m");
   }
   gravity_ = Vec2(scene_.physics.gravity[0], scene_.physics.gravity[1]);
-  build_particles();
+  build_particles(lattice);
   const double n0 = geometry::interior_number_density(scene_.lattice.type, scene_.lattice.l0, re);
   op_ = std::make_unique<MpsElasticOperator>(ps_, elastic_, re, n0, periodic_,
                                              OperatorForm::kCorrected, scene_.lattice.n0);
@@ -121,58 +124,21 @@ Simulation::Simulation(const Scene& scene) : scene_(scene) {
   x_stage_.assign(ps_.x.begin(), ps_.x.end());
 }
 
-void Simulation::build_particles() {
-  const LatticeType type = scene_.lattice.type;
+void Simulation::build_particles(const geometry::ParticleLattice& lat) {
   const double l0 = scene_.lattice.l0;
-  const double vol = geometry::site_area(type, l0);
-  struct Candidate {
-    geometry::LatticeSite site;
-    ParticleKind kind;
-    std::int32_t material, zone, wall;
-  };
-  std::vector<Candidate> cand;
-  std::unordered_set<std::int64_t> taken;
-  auto key = [](const geometry::LatticeSite& s) { return (s.j << 32) ^ (s.i & 0xffffffff); };
-  auto fill = [&](double x0, double x1, double y0, double y1, ParticleKind k, std::int32_t mat,
-                  std::int32_t zone, std::int32_t wall, const std::string& what) {
-    std::size_t added = 0;
-    for (const auto& s : geometry::sites_in_rectangle(type, l0, x0, x1, y0, y1)) {
-      if (taken.insert(key(s)).second) {
-        cand.push_back({s, k, mat, zone, wall});
-        ++added;
-      }
+  for (std::size_t k = 0; k < lat.size(); ++k) {
+    const auto mat = static_cast<std::size_t>(lat.material[k]);
+    const double rho = scene_.materials[mat].density;
+    const double vol = lat.site_area;
+    const auto kind = lat.kind[k] == 0 ? ParticleKind::kSoil : ParticleKind::kWall;
+    ps_.add(Vec2(lat.position[k][0], lat.position[k][1]), kind, lat.material[k], lat.zone[k],
+            lat.wall[k], vol, rho * vol, rho * vol * l0 * l0 / 6.0);
+    if (kind == ParticleKind::kSoil) {
+      ++soil_count_;
+    } else {
+      wall_particles_.push_back(k);
     }
-    if (added == 0) {
-      throw InputError(scene_.source.string(), 0, what,
-                       "the rectangle holds no lattice site that is not already taken "
-                       "(it is smaller than l0 or covered by an earlier region)");
-    }
-  };
-  const auto nb = static_cast<std::int32_t>(scene_.bodies.size());
-  for (std::int32_t b = 0; b < nb; ++b) {
-    const auto& body = scene_.bodies[static_cast<std::size_t>(b)];
-    fill(body.x_min, body.x_max, body.y_min, body.y_max, ParticleKind::kSoil,
-         scene_.material_index(body.material), b, -1, "bodies[" + std::to_string(b) + "]");
   }
-  for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
-    const auto& wall = scene_.walls[w];
-    fill(wall.x_min, wall.x_max, wall.y_min, wall.y_max, ParticleKind::kWall,
-         scene_.material_index(wall.material), nb + static_cast<std::int32_t>(w),
-         static_cast<std::int32_t>(w), "walls[" + std::to_string(w) + "]");
-  }
-  // Ids: row by row from the bottom, left to right (lattice j, then i): neighbours of a
-  // particle lie within a few rows, which keeps the bond loop's accesses local.
-  std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
-    return a.site.j != b.site.j ? a.site.j < b.site.j : a.site.i < b.site.i;
-  });
-  for (const auto& c : cand) {
-    const double rho = scene_.materials[static_cast<std::size_t>(c.material)].density;
-    ps_.add(Vec2(c.site.x, c.site.y), c.kind, c.material, c.zone, c.wall, vol, rho * vol,
-            rho * vol * l0 * l0 / 6.0);
-    if (c.kind == ParticleKind::kSoil) ++soil_count_;
-  }
-  for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (!ps_.is_soil(i)) wall_particles_.push_back(i);
 }
 
 void Simulation::build_monitors() {
@@ -272,7 +238,8 @@ void Simulation::step(bool geostatic, bool record_energy) {
   // Phase: walls to n + 1.
   Vec2 ref_v_old = Vec2::Zero(), ref_v_new = Vec2::Zero();
   if (reference_wall_ >= 0) ref_v_old = walls_[static_cast<std::size_t>(reference_wall_)].velocity();
-  std::vector<Vec2> wall_v_old(walls_.size());
+  std::vector<Vec2>& wall_v_old = scratch_.wall_v_old;
+  wall_v_old.resize(walls_.size());
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     wall_v_old[w] = walls_[w].velocity();
     if (!geostatic) walls_[w].advance(time_, dt);
@@ -286,8 +253,13 @@ void Simulation::step(bool geostatic, bool record_energy) {
   // Phase: update soil particles, in fixed blocks for deterministic sums.
   const std::size_t n = ps_.size();
   const std::size_t nb = (n + kBlock - 1) / kBlock;
-  std::vector<double> blk_ray(nb, 0.0), blk_loc(nb, 0.0), blk_ke(nb, 0.0), blk_unb(nb, 0.0);
-  std::vector<std::int64_t> blk_bad(nb, -1);
+  std::vector<double>& blk_ray = scratch_.ray;
+  std::vector<double>& blk_loc = scratch_.loc;
+  std::vector<double>& blk_ke = scratch_.ke;
+  std::vector<double>& blk_unb = scratch_.unb;
+  std::vector<std::int64_t>& blk_bad = scratch_.bad;
+  for (auto* v : {&blk_ray, &blk_loc, &blk_ke, &blk_unb}) v->assign(nb, 0.0);
+  blk_bad.assign(nb, -1);
   const DomainSpec& dom = scene_.domain;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t b = 0; b < nb; ++b) {
@@ -504,7 +476,7 @@ void Simulation::run_dynamic(Observer* obs) {
     }
     if (obs && (k % 256 == 255)) obs->on_progress(*this, t_end);
   }
-  if (obs) obs->on_snapshot(*this);
+  if (obs && n_steps > 0) obs->on_snapshot(*this);
 }
 
 // Monitor values refer to t_n = time() - dt, the centre of the last step, like the energies.

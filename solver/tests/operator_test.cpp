@@ -45,6 +45,46 @@ TEST(Operator, InteriorParticleCountsItsLatticeNeighbours) {
   EXPECT_NEAR(n0, b.n0, 1e-12);
 }
 
+// The bond list: every initial pair within re, both directions, r0 antisymmetric, the
+// weight coefficient symmetric; periodic images are bonds too.
+TEST(Operator, BondListIsSymmetricAndComplete) {
+  for (bool periodic : {false, true}) {
+    Block b = make_block(LatticeType::kHexagonal, 12, 10);
+    // The block spans [-6, 6) l0 in x: a period of 12 l0 closes it.
+    const PeriodicX per{periodic, -6.0, 12.0};
+    MpsElasticOperator op(b.ps, {ElasticConstants{1.0, 1.0}}, b.re, b.n0, per);
+    const auto& off = op.offset();
+    const auto& bonds = op.bonds();
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < b.ps.size(); ++i) {
+      for (std::size_t j = 0; j < b.ps.size(); ++j) {
+        if (i == j) continue;
+        const double dx = per.wrap(b.ps.x0[j].x() - b.ps.x0[i].x());
+        const double dy = b.ps.x0[j].y() - b.ps.x0[i].y();
+        if (std::hypot(dx, dy) < b.re) ++count;
+      }
+      for (auto q = off[i]; q < off[i + 1]; ++q) {
+        const Bond& bd = bonds[static_cast<std::size_t>(q)];
+        const auto j = static_cast<std::size_t>(bd.j);
+        bool mirrored = false;
+        for (auto r = off[j]; r < off[j + 1]; ++r) {
+          const Bond& back = bonds[static_cast<std::size_t>(r)];
+          if (static_cast<std::size_t>(back.j) == i) {
+            mirrored = true;
+            EXPECT_DOUBLE_EQ(back.r0x, -bd.r0x);
+            EXPECT_DOUBLE_EQ(back.r0y, -bd.r0y);
+            EXPECT_DOUBLE_EQ(back.a, bd.a);
+            EXPECT_DOUBLE_EQ(back.b, bd.b);
+          }
+        }
+        EXPECT_TRUE(mirrored) << i << " -> " << j;
+        EXPECT_LT(std::hypot(bd.r0x, bd.r0y), b.re);
+      }
+    }
+    EXPECT_EQ(op.bond_count(), count);
+  }
+}
+
 class PatchTest : public ::testing::TestWithParam<LatticeType> {};
 
 // Affine strain: interior particle strain equals the applied strain, the stress is D:eps,

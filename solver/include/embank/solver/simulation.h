@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "embank/core/scene.h"
+#include "embank/geometry/particle_lattice.h"
 #include "embank/solver/mps_elastic.h"
 #include "embank/solver/motion.h"
 #include "embank/solver/particles.h"
@@ -87,6 +88,8 @@ class Simulation {
   /// Builds everything from a validated scene. Throws InputError for a scene that is
   /// valid key by key but cannot be built (no particles in a body, period < 2 re...).
   explicit Simulation(const Scene& scene);
+  /// The same with the particles given (e.g. built from an embankment section).
+  Simulation(const Scene& scene, const geometry::ParticleLattice& lattice);
 
   /// Gravity with local damping until the scene's tolerances are met (or max_steps);
   /// then velocities are zeroed and displacements re-referenced to the current positions.
@@ -130,7 +133,7 @@ class Simulation {
   void begin_stage(const std::string& name);
 
  private:
-  void build_particles();
+  void build_particles(const geometry::ParticleLattice& lattice);
   void build_monitors();
   void choose_time_step();
   void check_state(std::int64_t first_bad) const;
@@ -159,6 +162,12 @@ class Simulation {
   double work_walls_ = 0.0, loss_rayleigh_ = 0.0, loss_local_ = 0.0, initial_energy_ = 0.0;
   EnergyState energy_;  ///< at the last recording step
   std::vector<Vec2> x_stage_;  ///< soil positions at stage start (work of gravity)
+  /// Per-step work arrays, kept to avoid allocating every step.
+  struct Scratch {
+    std::vector<Vec2> wall_v_old;
+    std::vector<double> ray, loc, ke, unb;  ///< block partial sums
+    std::vector<std::int64_t> bad;
+  } scratch_;
   // Geostatic convergence measures of the last step.
   double max_unbalanced_ = 0.0;
 };
