@@ -23,8 +23,9 @@ class RunObserver : public solver::Observer {
       : writer_(w), tty_(progress && isatty(STDERR_FILENO)), log_(progress), start_(Clock::now()) {
     energy_ = writer_.add_series({"energy",
                                   {"kinetic", "strain", "work_gravity", "work_walls", "damping_loss",
-                                   "local_damping_loss", "balance_error"},
-                                  {"J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "-"}});
+                                   "local_damping_loss", "plastic_loss", "fracture_loss", "contact_loss",
+                                   "contact_energy", "balance_error"},
+                                  {"J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "-"}});
     for (const auto& m : sim.monitors()) {
       monitor_series_.push_back(writer_.add_series(
           {"monitors/" + m.name, {"ux", "uy", "vx", "vy", "ax", "ay"},
@@ -37,7 +38,8 @@ class RunObserver : public solver::Observer {
     const auto& e = sim.energy();
     writer_.append(energy_, e.time,
                    {e.kinetic, e.strain, e.work_gravity, e.work_walls, e.damping_loss,
-                    e.local_damping_loss, e.balance_error()});
+                    e.local_damping_loss, e.plastic_loss, e.fracture_loss, e.contact_loss,
+                    e.contact_energy, e.balance_error()});
     const double t = sim.history_time();
     for (std::size_t k = 0; k < monitor_series_.size(); ++k) {
       const auto d = sim.monitor_displacement(k), v = sim.monitor_velocity(k),
@@ -62,6 +64,10 @@ class RunObserver : public solver::Observer {
     s.stress = fields_.stress.data();
     s.strain = fields_.strain.data();
     s.rotation = fields_.rotation.data();
+    if (!fields_.plastic_strain.empty()) {
+      s.extra.push_back({"plastic_strain", "-", fields_.plastic_strain.data()});
+      s.extra.push_back({"cut_bonds", "-", fields_.cut_bonds.data()});
+    }
     writer_.write_snapshot(s);
     ++snapshots_;
   }

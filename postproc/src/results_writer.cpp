@@ -141,6 +141,7 @@ struct SnapshotRecord {
   bool stress = false;
   bool strain = false;
   bool rotation = false;
+  std::vector<std::string> extra;  // names of the extra scalar fields written
 };
 
 struct Series {
@@ -395,6 +396,17 @@ struct ResultsWriter::Impl {
     field("stress", snap.stress, 4, record.stress);
     field("strain", snap.strain, 3, record.strain);
     field("rotation", snap.rotation, 0, record.rotation);
+    for (const auto& x : snap.extra) {
+      if (x.data == nullptr) continue;
+      if (x.name.empty() || x.name.find_first_of("/<>&\"") != std::string::npos) {
+        throw std::invalid_argument("results file '" + path_.string() + "': bad field name '" + x.name + "'");
+      }
+      write_dataset(g, group_path, x.name.c_str(), H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, n, 0, x.data);
+      Handle dset = make(H5Dopen2(g, x.name.c_str(), H5P_DEFAULT), H5Dclose,
+                         "opening " + group_path + "/" + x.name);
+      write_string_attribute(dset.get(), group_path + "/" + x.name, "unit", x.unit);
+      record.extra.push_back(x.name);
+    }
     close_checked(group, "group " + group_path);
 
     snapshots_.push_back(std::move(record));
@@ -553,6 +565,9 @@ struct ResultsWriter::Impl {
       }
       if (r.rotation) {
         os << attribute("rotation", "Scalar", "Node", hdf_item(g + "/rotation", n, "Float", 8));
+      }
+      for (const auto& x : r.extra) {
+        os << attribute(x, "Scalar", "Node", hdf_item(g + "/" + x, n, "Float", 8));
       }
       for (const char* name : {"kind", "material", "zone"}) {
         os << attribute(name, "Scalar", "Cell",

@@ -1,5 +1,6 @@
 #include "embank/solver/mps_elastic.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -63,6 +64,7 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
   if (n0 <= 0.0) throw std::invalid_argument("MpsElasticOperator: n0 must be positive");
   const double k = form == OperatorForm::kCorrected ? 4.0 / 3.0 : 1.0;
   lambda_vol_.resize(n);
+  material_.assign(ps.material.begin(), ps.material.end());
   lambda_.resize(n);
   mu_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -107,21 +109,71 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
       b.b = k * 2.0 * mu_ij * d_over_n0_ij * w / (r0 * r0);
     }
   }
+  // Mirror of each bond: rows are sorted by neighbour index.
+  mirror_.resize(bonds_.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
+      const auto j = static_cast<std::size_t>(bonds_[static_cast<std::size_t>(q)].j);
+      const auto* first = bonds_.data() + offset_[j];
+      const auto* last = bonds_.data() + offset_[j + 1];
+      const auto* it = std::lower_bound(first, last, static_cast<std::int32_t>(i),
+                                        [](const Bond& b, std::int32_t v) { return b.j < v; });
+      mirror_[static_cast<std::size_t>(q)] = it - bonds_.data();
+    }
+  }
+  cut_count_.assign(n, 0);
   half_cos_.resize(n);
   half_sin_.resize(n);
 }
 
-void MpsElasticOperator::compute(const ParticleSet& ps, double beta, ForceField& out) const {
+std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
+                                                    const std::vector<std::uint8_t>& failing) {
+  std::size_t cut = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (!failing[i]) continue;
+    const double hci = std::cos(0.5 * ps.theta[i]), hsi = std::sin(0.5 * ps.theta[i]);
+    for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
+      Bond& b = bonds_[static_cast<std::size_t>(q)];
+      if (b.a == 0.0 && b.b == 0.0) continue;
+      const auto j = static_cast<std::size_t>(b.j);
+      const double hcj = std::cos(0.5 * ps.theta[j]), hsj = std::sin(0.5 * ps.theta[j]);
+      const PairKinematics k = periodic_.enabled
+                                   ? pair_kinematics<true>(ps.x[i], ps.x[j], hci, hsi, hcj, hsj, b, periodic_)
+                                   : pair_kinematics<false>(ps.x[i], ps.x[j], hci, hsi, hcj, hsj, b, periodic_);
+      if (k.ux * k.ex + k.uy * k.ey <= 0.0) continue;
+      Bond& m = bonds_[static_cast<std::size_t>(mirror_[static_cast<std::size_t>(q)])];
+      b.a = b.b = m.a = m.b = 0.0;
+      ++cut_count_[i];
+      ++cut_count_[j];
+      ++cut;
+    }
+  }
+  return cut;
+}
+
+void MpsElasticOperator::compute(const ParticleSet& ps, double beta, ForceField& out,
+                                 const PlasticityHook* plastic) const {
   const bool damped = beta > 0.0;
+  const bool plast = plastic != nullptr;
+  // One instantiation per feature set, so a scene pays only for what it uses.
   if (periodic_.enabled) {
-    damped ? compute_impl<true, true>(ps, beta, out) : compute_impl<true, false>(ps, beta, out);
+    if (damped) {
+      plast ? compute_impl<true, true, true>(ps, beta, out, plastic) : compute_impl<true, true, false>(ps, beta, out, plastic);
+    } else {
+      plast ? compute_impl<true, false, true>(ps, beta, out, plastic) : compute_impl<true, false, false>(ps, beta, out, plastic);
+    }
   } else {
-    damped ? compute_impl<false, true>(ps, beta, out) : compute_impl<false, false>(ps, beta, out);
+    if (damped) {
+      plast ? compute_impl<false, true, true>(ps, beta, out, plastic) : compute_impl<false, true, false>(ps, beta, out, plastic);
+    } else {
+      plast ? compute_impl<false, false, true>(ps, beta, out, plastic) : compute_impl<false, false, false>(ps, beta, out, plastic);
+    }
   }
 }
 
-template <bool kPeriodic, bool kDamped>
-void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceField& out) const {
+template <bool kPeriodic, bool kDamped, bool kPlastic>
+void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceField& out,
+                                      const PlasticityHook* plastic) const {
   const auto n = static_cast<std::int64_t>(ps.size());
   out.force.resize(ps.size());
   out.torque.resize(ps.size());
@@ -135,6 +187,10 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
     out.force_damp.clear();
     out.torque_damp.clear();
     out.pressure_damp.clear();
+  }
+  if constexpr (kPlastic) {
+    out.strain.resize(3 * ps.size());
+    if (out.plastic_stress.size() != 3 * ps.size()) out.plastic_stress.assign(3 * ps.size(), 0.0);
   }
   const Vec2* x = ps.x.data();
   const Vec2* v = ps.v.data();
@@ -156,12 +212,18 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < n; ++i) {
       double th = 0.0, thd = 0.0;
+      double sxx = 0.0, syy = 0.0, sxy = 0.0;
       for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
         const Bond& b = bonds[q];
         const std::int32_t j = b.j;
         const PairKinematics k =
             pair_kinematics<kPeriodic>(x[i], x[j], hc[i], hs[i], hc[j], hs[j], b, periodic_);
         th += b.a * (k.ux * k.ex + k.uy * k.ey);
+        if constexpr (kPlastic) {
+          sxx += b.a * k.ux * k.ex;
+          syy += b.a * k.uy * k.ey;
+          sxy += 0.5 * b.a * (k.ux * k.ey + k.uy * k.ex);
+        }
         if constexpr (kDamped) {
           // d/dt u_ij = v_ij - omega_ij z x R r0_ij
           const double wij = 0.5 * (om[i] + om[j]);
@@ -174,6 +236,35 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       out.vol_strain[i] = dn * th;
       out.pressure[i] = dn * lambda_vol_[i] * dn * th;
       if constexpr (kDamped) out.pressure_damp[i] = beta * dn * lambda_vol_[i] * dn * thd;
+      if constexpr (kPlastic) {
+        out.strain[3 * i + 0] = dn * sxx;
+        out.strain[3 * i + 1] = dn * syy;
+        out.strain[3 * i + 2] = dn * sxy;
+      }
+    }
+
+    // Between the passes: the material models turn strains into plastic stresses, one
+    // virtual call per material and block of particles.
+    if constexpr (kPlastic) {
+      constexpr std::int64_t kBatch = 1024;
+      const std::int64_t nbatch = (n + kBatch - 1) / kBatch;
+#pragma omp for schedule(static)
+      for (std::int64_t bb = 0; bb < nbatch; ++bb) {
+        for (std::size_t m = 0; m < plastic->models.size(); ++m) {
+          const MaterialModel* model = plastic->models[m];
+          if (model == nullptr) continue;
+          MaterialBatch batch;
+          batch.begin = bb * kBatch;
+          batch.end = std::min(n, (bb + 1) * kBatch);
+          batch.material = static_cast<std::int32_t>(m);
+          batch.particle_material = material_.data();
+          batch.theta = ps.theta.data();
+          batch.volume = ps.volume.data();
+          batch.strain = out.strain.data();
+          batch.plastic_stress = out.plastic_stress.data();
+          model->update(batch, *plastic->state);
+        }
+      }
     }
 
     // Pass 2: forces (5)(6) and the spin torque (9)-(12).
@@ -184,11 +275,29 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       const double pi = out.pressure[i];
       double pdi = 0.0;
       if constexpr (kDamped) pdi = out.pressure_damp[i];
+      double pxx = 0.0, pyy = 0.0, pxy = 0.0;
+      if constexpr (kPlastic) {
+        const double dn = d_over_n0_[i];
+        pxx = dn * out.plastic_stress[3 * i];
+        pyy = dn * out.plastic_stress[3 * i + 1];
+        pxy = dn * out.plastic_stress[3 * i + 2];
+      }
       for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
         const Bond& b = bonds[q];
         const std::int32_t j = b.j;
         const PairKinematics k =
             pair_kinematics<kPeriodic>(x[i], x[j], hc[i], hs[i], hc[j], hs[j], b, periodic_);
+        if constexpr (kPlastic) {
+          // Divergence of the plastic stress: -a (d/n0_i sig_i + d/n0_j sig_j) e.
+          const double dn = d_over_n0_[j];
+          const double* sj = &out.plastic_stress[3 * static_cast<std::size_t>(j)];
+          const double txx = pxx + dn * sj[0], tyy = pyy + dn * sj[1], txy = pxy + dn * sj[2];
+          const double plx = -b.a * (txx * k.ex + txy * k.ey);
+          const double ply = -b.a * (txy * k.ex + tyy * k.ey);
+          fx += plx;
+          fy += ply;
+          tq += k.rx * ply - k.ry * plx;
+        }
         // Volumetric part (5), along e_ij.
         const double fv = b.a * (pi + out.pressure[j]);
         // Deviatoric part (6): b (u + e (e . u)).
@@ -222,11 +331,9 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
   }
 }
 
-void MpsElasticOperator::strain_stress(const ParticleSet& ps, std::vector<double>& strain,
-                                       std::vector<double>& stress) const {
+void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<double>& strain) const {
   const auto n = static_cast<std::int64_t>(ps.size());
   strain.assign(3 * ps.size(), 0.0);
-  stress.assign(4 * ps.size(), 0.0);
   for (std::int64_t i = 0; i < n; ++i) {
     half_cos_[i] = std::cos(0.5 * ps.theta[i]);
     half_sin_[i] = std::sin(0.5 * ps.theta[i]);
@@ -243,34 +350,57 @@ void MpsElasticOperator::strain_stress(const ParticleSet& ps, std::vector<double
                                       half_sin_[j], b, periodic_)
               : pair_kinematics<false>(ps.x[i], ps.x[j], half_cos_[i], half_sin_[i],
                                        half_cos_[j], half_sin_[j], b, periodic_);
-      // d/n0 w eps_ij = a (u (x) e + e (x) u) / 2
+      // d/n0 w eps_ij = d/n0 a (u (x) e + e (x) u) / 2
       exx += b.a * k.ux * k.ex;
       eyy += b.a * k.uy * k.ey;
       exy += 0.5 * b.a * (k.ux * k.ey + k.uy * k.ex);
     }
     const double dn = d_over_n0_[i];
-    exx *= dn;
-    eyy *= dn;
-    exy *= dn;
-    const double tr = exx + eyy;
-    strain[3 * i + 0] = exx;
-    strain[3 * i + 1] = eyy;
-    strain[3 * i + 2] = exy;
-    stress[4 * i + 0] = lambda_[i] * tr + 2.0 * mu_[i] * exx;
-    stress[4 * i + 1] = lambda_[i] * tr + 2.0 * mu_[i] * eyy;
-    stress[4 * i + 2] = 2.0 * mu_[i] * exy;
-    stress[4 * i + 3] = lambda_[i] * tr;
+    strain[3 * i + 0] = dn * exx;
+    strain[3 * i + 1] = dn * eyy;
+    strain[3 * i + 2] = dn * exy;
   }
 }
 
-double MpsElasticOperator::strain_energy(const ParticleSet& ps) const {
+namespace {
+/// eps^p of particle i in the current frame (R eps^p R^T), with zz.
+inline void current_plastic_strain(const PlasticState& st, std::size_t i, double theta, double out[4]) {
+  const double* ep = &st.plastic_strain[4 * i];
+  const double c = std::cos(theta), s = std::sin(theta);
+  out[0] = c * c * ep[0] - 2 * c * s * ep[2] + s * s * ep[1];
+  out[1] = s * s * ep[0] + 2 * c * s * ep[2] + c * c * ep[1];
+  out[2] = (c * c - s * s) * ep[2] + c * s * (ep[0] - ep[1]);
+  out[3] = ep[3];
+}
+}  // namespace
+
+void MpsElasticOperator::strain_stress(const ParticleSet& ps, std::vector<double>& strain,
+                                       std::vector<double>& stress, const PlasticState* plastic) const {
+  particle_strain(ps, strain);
+  stress.assign(4 * ps.size(), 0.0);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    double e[4] = {strain[3 * i], strain[3 * i + 1], strain[3 * i + 2], 0.0};
+    if (plastic != nullptr && !plastic->plastic_strain.empty()) {
+      double p[4];
+      current_plastic_strain(*plastic, i, ps.theta[i], p);
+      for (int c = 0; c < 4; ++c) e[c] -= p[c];
+    }
+    const double tr = e[0] + e[1] + e[3];
+    stress[4 * i + 0] = lambda_[i] * tr + 2.0 * mu_[i] * e[0];
+    stress[4 * i + 1] = lambda_[i] * tr + 2.0 * mu_[i] * e[1];
+    stress[4 * i + 2] = 2.0 * mu_[i] * e[2];
+    stress[4 * i + 3] = lambda_[i] * tr + 2.0 * mu_[i] * e[3];
+  }
+}
+
+double MpsElasticOperator::strain_energy(const ParticleSet& ps, const PlasticState* plastic) const {
   std::vector<double> e;
-  particle_strain_energy(ps, e);
+  particle_strain_energy(ps, e, plastic);
   return deterministic_sum(e);
 }
 
-void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps,
-                                                std::vector<double>& e) const {
+void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vector<double>& e,
+                                                const PlasticState* plastic) const {
   const auto n = static_cast<std::int64_t>(ps.size());
   e.resize(ps.size());
   for (std::int64_t i = 0; i < n; ++i) {
@@ -295,6 +425,20 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps,
     }
     th *= d_over_n0_[i];
     e[i] = ps.volume[i] * (0.5 * lambda_vol_[i] * th * th + 0.25 * dev);
+  }
+  if (plastic == nullptr || plastic->plastic_strain.empty()) return;
+  // - eps : C eps^p + 1/2 eps^p : C eps^p per particle.
+  std::vector<double> strain;
+  particle_strain(ps, strain);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    double p[4];
+    current_plastic_strain(*plastic, i, ps.theta[i], p);
+    const double trp = p[0] + p[1] + p[3];
+    const double sxx = lambda_[i] * trp + 2 * mu_[i] * p[0], syy = lambda_[i] * trp + 2 * mu_[i] * p[1],
+                 sxy = 2 * mu_[i] * p[2], szz = lambda_[i] * trp + 2 * mu_[i] * p[3];
+    const double eps_sig = strain[3 * i] * sxx + strain[3 * i + 1] * syy + 2 * strain[3 * i + 2] * sxy;
+    const double p_sig = p[0] * sxx + p[1] * syy + 2 * p[2] * sxy + p[3] * szz;
+    e[i] += ps.volume[i] * (-eps_sig + 0.5 * p_sig);
   }
 }
 

@@ -77,7 +77,8 @@ std::string vec_str(const Vec2& v) {
 
 double EnergyState::balance_error() const {
   const double work = work_gravity + work_walls;
-  const double held = kinetic + strain - initial + damping_loss + local_damping_loss;
+  const double held = kinetic + strain + contact_energy - initial + damping_loss + local_damping_loss +
+                      plastic_loss + fracture_loss + contact_loss;
   const double scale = std::max({std::abs(work), std::abs(strain), std::abs(kinetic), 1e-300});
   return std::abs(work - held) / scale;
 }
@@ -100,6 +101,7 @@ Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& latt
   }
   gravity_ = Vec2(scene_.physics.gravity[0], scene_.physics.gravity[1]);
   build_particles(lattice);
+  build_materials();
   const double n0 = geometry::interior_number_density(scene_.lattice.type, scene_.lattice.l0, re);
   op_ = std::make_unique<MpsElasticOperator>(ps_, elastic_, re, n0, periodic_,
                                              OperatorForm::kCorrected, scene_.lattice.n0);
@@ -138,6 +140,32 @@ void Simulation::build_particles(const geometry::ParticleLattice& lat) {
     } else {
       wall_particles_.push_back(k);
     }
+  }
+}
+
+void Simulation::build_materials() {
+  hook_.models.assign(scene_.materials.size(), nullptr);
+  for (std::size_t m = 0; m < scene_.materials.size(); ++m) {
+    const MaterialSpec& spec = scene_.materials[m];
+    MaterialParameters p;
+    p.model = spec.model;
+    p.youngs_modulus = spec.youngs_modulus;
+    p.poisson_ratio = spec.poisson_ratio;
+    p.cohesion = spec.cohesion;
+    p.friction_angle = spec.friction_angle;
+    p.dilatancy_angle = spec.dilatancy_angle;
+    p.fit = spec.fit == YieldFit::kOuter ? DpFit::kOuter : spec.fit == YieldFit::kInner ? DpFit::kInner
+                                                                                        : DpFit::kPlaneStrain;
+    models_.push_back(make_material_model(p));
+    if (!models_.back()->elastic()) {
+      hook_.models[m] = models_.back().get();
+      plastic_enabled_ = true;
+      cutting_enabled_ = cutting_enabled_ || spec.cutting;
+    }
+  }
+  if (plastic_enabled_) {
+    plastic_.resize(ps_.size());
+    hook_.state = &plastic_;
   }
 }
 
@@ -207,7 +235,9 @@ void Simulation::begin_stage(const std::string& name) {
     if (!ps_.is_soil(i)) continue;
     ke += 0.5 * (ps_.mass[i] * ps_.v[i].squaredNorm() + ps_.inertia[i] * ps_.omega[i] * ps_.omega[i]);
   }
-  initial_energy_ = ke + op_->strain_energy(ps_);
+  initial_energy_ = ke + op_->strain_energy(ps_, plastic_ptr());
+  loss_fracture_ = 0.0;
+  plastic_at_stage_ = plastic_dissipation();
   energy_ = EnergyState{};
   energy_.kinetic = ke;
   energy_.strain = initial_energy_ - ke;
@@ -227,12 +257,12 @@ void Simulation::step(bool geostatic, bool record_energy) {
   // Energies at t_n need positions before the update.
   double strain_n = 0.0, work_gravity_n = 0.0;
   if (record_energy) {
-    strain_n = op_->strain_energy(ps_);
+    strain_n = op_->strain_energy(ps_, plastic_ptr());
     work_gravity_n = gravity_work();
   }
 
   // Phase: forces at x_n, theta_n (damping on the rates at n - 1/2).
-  op_->compute(ps_, beta, forces_);
+  op_->compute(ps_, beta, forces_, plastic_enabled_ ? &hook_ : nullptr);
   const bool damped = !forces_.force_damp.empty();
 
   // Phase: walls to n + 1.
@@ -373,6 +403,8 @@ void Simulation::step(bool geostatic, bool record_energy) {
     e.work_walls = 0.5 * (work_walls_prev + work_walls_);
     e.damping_loss = 0.5 * (loss_rayleigh_prev + loss_rayleigh_);
     e.local_damping_loss = 0.5 * (loss_local_prev + loss_local_);
+    e.plastic_loss = plastic_dissipation() - plastic_at_stage_;
+    e.fracture_loss = loss_fracture_;
     e.initial = initial_energy_;
   }
 
@@ -380,6 +412,32 @@ void Simulation::step(bool geostatic, bool record_energy) {
   ++steps_;
   ++total_steps_;
   if (bad >= 0) check_state(bad);
+
+  // Phase: fracture. Particles whose return went to the apex cut their stretched bonds;
+  // the bonds' strain energy is booked as dissipated.
+  if (cutting_enabled_) {
+    bool any = false;
+    for (std::size_t i = 0; i < ps_.size() && !any; ++i) any = plastic_.tensile[i] != 0;
+    if (any) {
+      std::vector<std::uint8_t> failing(plastic_.tensile);
+      for (std::size_t i = 0; i < ps_.size(); ++i) {
+        const auto m = static_cast<std::size_t>(ps_.material[i]);
+        if (!scene_.materials[m].cutting) failing[i] = 0;
+      }
+      const double before = op_->strain_energy(ps_, &plastic_);
+      const std::size_t cut = op_->cut_stretched_bonds(ps_, failing);
+      if (cut > 0) {
+        bonds_cut_ += cut;
+        loss_fracture_ += before - op_->strain_energy(ps_, &plastic_);
+      }
+    }
+  }
+}
+
+const PlasticState* Simulation::plastic_ptr() const { return plastic_enabled_ ? &plastic_ : nullptr; }
+
+double Simulation::plastic_dissipation() const {
+  return plastic_enabled_ ? deterministic_sum(plastic_.dissipation) : 0.0;
 }
 
 void Simulation::check_state(std::int64_t first_bad) const {
@@ -506,7 +564,14 @@ void Simulation::snapshot_fields(SnapshotFields& out) const {
     out.velocity[2 * i + 1] = ps_.v[i].y();
     out.rotation[i] = ps_.theta[i];
   }
-  op_->strain_stress(ps_, out.strain, out.stress);
+  op_->strain_stress(ps_, out.strain, out.stress, plastic_ptr());
+  if (plastic_enabled_) {
+    out.plastic_strain.assign(plastic_.equivalent.begin(), plastic_.equivalent.end());
+    out.cut_bonds.assign(op_->cut_count().begin(), op_->cut_count().end());
+  } else {
+    out.plastic_strain.clear();
+    out.cut_bonds.clear();
+  }
 }
 
 }  // namespace embank::solver

@@ -17,12 +17,34 @@ namespace embank {
 
 using Vec2d = std::array<double, 2>;
 
+/// How the Drucker-Prager cone is matched to Mohr-Coulomb (validation.md item 6).
+enum class YieldFit { kPlaneStrain, kOuter, kInner };
+
 struct MaterialSpec {
   std::string name;
   std::string model = "linear_elastic";  ///< registered material model name
   double youngs_modulus = 0.0;           ///< E [Pa], > 0
   double poisson_ratio = 0.0;            ///< nu, in (-1, 0.5)
   double density = 0.0;                  ///< rho [kg/m3], > 0
+  // drucker_prager only:
+  double cohesion = 0.0;                 ///< c [Pa], >= 0
+  double friction_angle = 0.0;           ///< phi [deg], in [0, 90)
+  double dilatancy_angle = 0.0;          ///< psi [deg], in [0, phi]
+  YieldFit fit = YieldFit::kPlaneStrain;
+  bool cutting = true;                   ///< bonds are cut on tensile failure (apex return)
+};
+
+/// DEM contact between particles that are not bonded (never were, or cut). Active only
+/// when some material can cut bonds; a scene without cutting runs no contact search.
+enum class ContactMode { kAuto, kOn, kOff };
+
+struct ContactSpec {
+  ContactMode mode = ContactMode::kAuto;  ///< auto: on when some material can cut bonds
+  double stiffness_factor = 1.0;  ///< k_n = factor * E_pair [N/m per m]
+  double tangential_ratio = 0.5;  ///< k_t / k_n
+  double restitution = 0.5;       ///< normal coefficient of restitution e in (0, 1]
+  double friction_angle = 30.0;   ///< Coulomb friction angle of contacts [deg]
+  double distance_ratio = 1.0;    ///< contact distance / l0
 };
 
 enum class LatticeType { kHexagonal, kSquare };
@@ -136,6 +158,7 @@ struct Scene {
   DampingSpec damping;
   GeostaticSpec geostatic;
   OutputSpec output;
+  ContactSpec contact;
   std::vector<MaterialSpec> materials;
   std::vector<BodySpec> bodies;
   std::vector<WallSpec> walls;

@@ -40,6 +40,15 @@ struct Snapshot {
   const double* stress = nullptr;        ///< [Pa] 4 per particle: xx yy xy zz
   const double* strain = nullptr;        ///< [-] 3 per particle: xx yy xy (tensor components, not engineering shear)
   const double* rotation = nullptr;      ///< [rad] 1 per particle
+  /// Further per-particle scalar fields of the models in use (name, unit, data; 1 per
+  /// particle), e.g. "plastic_strain", "cut_bonds", "contacts": written as datasets of the
+  /// snapshot group with a "unit" attribute and as Scalar attributes in the XDMF.
+  struct Field {
+    std::string name;
+    std::string unit;
+    const double* data = nullptr;
+  };
+  std::vector<Field> extra;
 };
 
 /// A named group of time histories sharing one time axis, e.g. "energy" with columns

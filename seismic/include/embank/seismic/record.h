@@ -12,6 +12,10 @@ namespace embank::seismic {
 /// Units of acceleration in a file. Records are stored internally in m/s2.
 enum class AccelUnit { kG, kGal, kMps2 };
 
+/// What the samples of a record are. Readers set it from the file (PEER .VT2/.DT2, SMC type
+/// 3/4); everything else in seismic/ expects kAcceleration and says so when it is not.
+enum class Quantity { kAcceleration, kVelocity, kDisplacement };
+
 inline constexpr double kStandardGravity = 9.80665;  ///< m/s2 (SLAMMER, PEER)
 
 struct RecordMetadata {
@@ -24,12 +28,14 @@ struct RecordMetadata {
   std::string start_time;    ///< as written in the file (K-NET: JST, includes the pre-trigger)
   double pretrigger_s = 0.0; ///< K-NET/KiK-net 15 s pre-trigger, else 0
   double header_pga = 0.0;   ///< peak stated by the header in file units (0 if none), for checks
+  Quantity quantity = Quantity::kAcceleration;  ///< what `Record::accel` holds (see there)
+  std::string file_unit_name;  ///< the file's unit as embank names it: "g", "gal", "m/s2", "cm/s", "cm", ...
   std::vector<std::string> processing;  ///< one line per processing step, in order
 };
 
 struct Record {
   double dt = 0.0;                 ///< [s], > 0
-  std::vector<double> accel;       ///< [m/s2], sample k at t = k dt
+  std::vector<double> accel;       ///< [m/s2], sample k at t = k dt ([m/s] or [m] when meta.quantity says so)
   RecordMetadata meta;
 
   std::size_t size() const { return accel.size(); }

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "embank/core/scene.h"
+#include "embank/solver/material.h"
 #include "embank/solver/neighbors.h"
 #include "embank/solver/particles.h"
 
@@ -57,6 +58,15 @@ struct Bond {
   std::int32_t j = 0;
 };
 
+/// Plasticity between the two passes: the material models (nullptr for elastic materials)
+/// and the state they update. With a hook the operator adds the divergence of the plastic
+/// stress, F_i -= V sum_j w/|r0| (d/n0_i sig^p_i + d/n0_j sig^p_j) e_ij, the gradient of
+/// -sum_i V eps_i : sig^p_i (docs/formulation.md).
+struct PlasticityHook {
+  std::vector<const MaterialModel*> models;  ///< per material index
+  PlasticState* state = nullptr;
+};
+
 /// Per-particle outputs of one force evaluation.
 struct ForceField {
   std::vector<Vec2> force;       ///< elastic force [N/m]
@@ -66,6 +76,8 @@ struct ForceField {
   std::vector<double> vol_strain;  ///< th_i (elastic part)
   std::vector<double> pressure;    ///< d/n0_i p_i, p_i = lambda' th_i (tension positive) [Pa]
   std::vector<double> pressure_damp;  ///< the same for the damping rates
+  std::vector<double> strain;          ///< total particle strain, 3 per particle (with plasticity)
+  std::vector<double> plastic_stress;  ///< C : eps^p, 3 per particle, current frame (with plasticity)
 };
 
 class MpsElasticOperator {
@@ -79,20 +91,34 @@ class MpsElasticOperator {
                      NumberDensity density = NumberDensity::kInterior);
 
   /// Forces and torques at the current state (x, theta) with damping of the rates
-  /// (v, omega) scaled by beta [s] (beta = 0 skips the damping terms entirely).
-  void compute(const ParticleSet& ps, double beta, ForceField& out) const;
+  /// (v, omega) scaled by beta [s] (beta = 0 skips the damping terms entirely). With a
+  /// plasticity hook the material models update their state once (call once per step).
+  void compute(const ParticleSet& ps, double beta, ForceField& out,
+               const PlasticityHook* plastic = nullptr) const;
 
   /// Particle strain eps_i = d/n0_i sum_j w_ij eps_ij (3 per particle: xx, yy, xy) and the
   /// stress D : eps_i (4 per particle: xx, yy, xy, zz), plane strain, tension positive.
   void strain_stress(const ParticleSet& ps, std::vector<double>& strain,
-                     std::vector<double>& stress) const;
+                     std::vector<double>& stress, const PlasticState* plastic = nullptr) const;
 
   /// Elastic energy of the bond network [J/m]: sum_i V_i (lambda'/2 th_i^2
   /// + 1/4 sum_j b_ij (|u_ij|^2 + (u_ij . e_ij)^2)), whose gradient is the force above.
   /// Summed in a fixed order (independent of the thread count).
-  double strain_energy(const ParticleSet& ps) const;
+  /// With plastic strain: U(u) - sum_i V eps_i : C eps^p_i + 1/2 sum_i V eps^p_i : C eps^p_i,
+  /// the elastic energy 1/2 (eps - eps^p) : C (eps - eps^p) of the discrete model.
+  double strain_energy(const ParticleSet& ps, const PlasticState* plastic = nullptr) const;
   /// Each particle's share of strain_energy [J/m].
-  void particle_strain_energy(const ParticleSet& ps, std::vector<double>& energy) const;
+  void particle_strain_energy(const ParticleSet& ps, std::vector<double>& energy,
+                              const PlasticState* plastic = nullptr) const;
+
+  /// Cuts, for good, the bonds of each particle with failing[i] != 0 that are stretched
+  /// (u_ij . e_ij > 0): both directions get zero weight. Returns the number of bonds cut.
+  /// Deterministic (particles in id order); call between steps.
+  std::size_t cut_stretched_bonds(const ParticleSet& ps, const std::vector<std::uint8_t>& failing);
+  /// Whether bond q (an index into bonds()) is still active.
+  bool bond_alive(std::size_t q) const { return bonds_[q].a != 0.0 || bonds_[q].b != 0.0; }
+  /// Bonds cut so far that had particle i at one end.
+  const std::vector<std::int32_t>& cut_count() const { return cut_count_; }
 
   const std::vector<std::int64_t>& offset() const { return offset_; }
   const std::vector<Bond>& bonds() const { return bonds_; }
@@ -103,15 +129,20 @@ class MpsElasticOperator {
   double re() const { return re_; }
 
  private:
-  template <bool kPeriodic, bool kDamped>
-  void compute_impl(const ParticleSet& ps, double beta, ForceField& out) const;
+  template <bool kPeriodic, bool kDamped, bool kPlastic>
+  void compute_impl(const ParticleSet& ps, double beta, ForceField& out, const PlasticityHook* plastic) const;
+  /// Particle strain eps_i (3 per particle, current frame), serial helper for outputs.
+  void particle_strain(const ParticleSet& ps, std::vector<double>& strain) const;
 
   std::vector<std::int64_t> offset_;  ///< CSR row starts, size n + 1
   std::vector<Bond> bonds_;
+  std::vector<std::int64_t> mirror_;  ///< index of bond j -> i for each bond i -> j
+  std::vector<std::int32_t> cut_count_;
   std::vector<double> lambda_vol_;    ///< lambda' per particle
   std::vector<double> lambda_;        ///< lambda per particle (stress output)
   std::vector<double> mu_;            ///< mu per particle (stress output)
   std::vector<double> n0_i_;          ///< n0 of each particle
+  std::vector<std::int32_t> material_;  ///< material of each particle
   std::vector<double> d_over_n0_;     ///< d / n0_i
   mutable std::vector<double> half_cos_, half_sin_;  ///< cos, sin of theta_i / 2 (scratch)
   PeriodicX periodic_;

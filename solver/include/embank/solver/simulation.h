@@ -16,6 +16,7 @@
 
 #include "embank/core/scene.h"
 #include "embank/geometry/particle_lattice.h"
+#include "embank/solver/material.h"
 #include "embank/solver/mps_elastic.h"
 #include "embank/solver/motion.h"
 #include "embank/solver/particles.h"
@@ -49,8 +50,12 @@ struct EnergyState {
   double work_walls = 0.0;     ///< work done by the prescribed wall motions
   double damping_loss = 0.0;   ///< Rayleigh damping (mass + stiffness parts)
   double local_damping_loss = 0.0;  ///< geostatic local damping
-  double initial = 0.0;        ///< kinetic + strain at stage start
-  /// |work - (kinetic + strain - initial + losses)| / max(|work|, |strain|, tiny)
+  double plastic_loss = 0.0;   ///< plastic dissipation sum V sigma : d eps^p
+  double fracture_loss = 0.0;  ///< strain energy of bonds when they were cut
+  double contact_loss = 0.0;   ///< contact dashpots and friction
+  double contact_energy = 0.0; ///< energy held in contact springs
+  double initial = 0.0;        ///< kinetic + strain + contact at stage start
+  /// |work - (kinetic + strain + contact - initial + losses)| / max(|work|, |strain|, tiny)
   double balance_error() const;
 };
 
@@ -81,6 +86,8 @@ struct SnapshotFields {
   std::vector<double> strain;  ///< 3 per particle
   std::vector<double> stress;  ///< 4 per particle
   std::vector<double> rotation;
+  std::vector<double> plastic_strain;  ///< accumulated equivalent plastic strain (with plasticity)
+  std::vector<double> cut_bonds;       ///< bonds cut at each particle (with plasticity)
 };
 
 class Simulation {
@@ -118,6 +125,12 @@ class Simulation {
   std::size_t soil_count() const { return soil_count_; }
   double rayleigh_alpha() const { return alpha_; }
   double rayleigh_beta() const { return beta_; }
+  /// True when some material is plastic (the operator runs its plastic branch).
+  bool plastic() const { return plastic_enabled_; }
+  /// True when bonds can be cut (some plastic material with cutting on).
+  bool cutting() const { return cutting_enabled_; }
+  const PlasticState& plastic_state() const { return plastic_; }
+  std::size_t bonds_cut() const { return bonds_cut_; }
 
   /// Monitor k at history_time(): displacement (relative to x_ref), centred velocity and
   /// the acceleration (v(n+1/2) - v(n-1/2)) / dt.
@@ -138,10 +151,19 @@ class Simulation {
   void choose_time_step();
   void check_state(std::int64_t first_bad) const;
   double gravity_work() const;
+  void build_materials();
+  const PlasticState* plastic_ptr() const;
+  double plastic_dissipation() const;
 
   Scene scene_;
   ParticleSet ps_;
   std::unique_ptr<MpsElasticOperator> op_;
+  std::vector<std::unique_ptr<MaterialModel>> models_;  ///< per material
+  PlasticityHook hook_;
+  PlasticState plastic_;
+  bool plastic_enabled_ = false, cutting_enabled_ = false;
+  std::size_t bonds_cut_ = 0;
+  double loss_fracture_ = 0.0, plastic_at_stage_ = 0.0;
   std::vector<ElasticConstants> elastic_;
   std::vector<WallDriver> walls_;
   std::vector<std::size_t> wall_particles_;

@@ -1,0 +1,75 @@
+#pragma once
+// Material models. A model turns a particle's total strain and its state into the stress
+// and the new state; the MPS operator needs only the PLASTIC stress C : eps^p of each
+// particle (the elastic part is the bond network itself, see mps_elastic.h), so a purely
+// elastic model costs nothing. Models are registered by name in one function,
+// make_material_model().
+//
+// Where yield is evaluated: at the particle, with the stress built from the particle
+// strain (docs/formulation.md, "Plasticity: particle-level yield"), not per pair.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "embank/solver/drucker_prager.h"
+
+namespace embank::solver {
+
+/// Per-particle plastic state, owned by the simulation, shared by every model.
+/// Tensors are in the particle's reference frame (rotated back by its rotation theta), so
+/// that a rigid rotation of a plastically strained body leaves them unchanged.
+struct PlasticState {
+  std::vector<double> plastic_strain;  ///< 4 per particle: xx, yy, xy (tensor), zz
+  std::vector<double> equivalent;      ///< accumulated sqrt(2/3 de:de) of the deviatoric increments
+  std::vector<double> dissipation;     ///< accumulated V sigma : d eps^p [J/m]
+  std::vector<std::uint8_t> tensile;   ///< 1 when the last return went to the apex
+  void resize(std::size_t n) {
+    plastic_strain.assign(4 * n, 0.0);
+    equivalent.assign(n, 0.0);
+    dissipation.assign(n, 0.0);
+    tensile.assign(n, 0);
+  }
+};
+
+/// Inputs of one batch update: particles [begin, end) whose material is `material`.
+struct MaterialBatch {
+  std::int64_t begin = 0, end = 0;
+  std::int32_t material = 0;
+  const std::int32_t* particle_material = nullptr;  ///< per particle
+  const double* theta = nullptr;                    ///< rotation per particle [rad]
+  const double* volume = nullptr;                   ///< [m2]
+  const double* strain = nullptr;                   ///< total strain, 3 per particle (current frame)
+  double* plastic_stress = nullptr;                 ///< out: C : eps^p, 3 per particle (current frame)
+};
+
+class MaterialModel {
+ public:
+  virtual ~MaterialModel() = default;
+  virtual std::string name() const = 0;
+  /// The per-particle state variables this model keeps (names of PlasticState fields).
+  virtual std::vector<std::string> state_variables() const = 0;
+  /// True when the model never produces plastic strain: the operator then skips it.
+  virtual bool elastic() const = 0;
+  /// Updates the state of the batch's particles from their total strain and writes their
+  /// plastic stress. Called once per step and batch.
+  virtual void update(const MaterialBatch& batch, PlasticState& state) const = 0;
+};
+
+/// Elastic constants and strength of one material as the registry needs them.
+struct MaterialParameters {
+  std::string model;  ///< "linear_elastic" or "drucker_prager"
+  double youngs_modulus = 0.0, poisson_ratio = 0.0;  ///< [Pa], [-]
+  double cohesion = 0.0;                              ///< c [Pa]
+  double friction_angle = 0.0, dilatancy_angle = 0.0;  ///< phi, psi [deg]
+  DpFit fit = DpFit::kPlaneStrain;
+};
+
+/// The registry: the one place that maps a model name to its implementation.
+/// Throws std::invalid_argument for an unknown name.
+std::unique_ptr<MaterialModel> make_material_model(const MaterialParameters& p);
+/// Names known to make_material_model.
+std::vector<std::string> material_model_names();
+
+}  // namespace embank::solver

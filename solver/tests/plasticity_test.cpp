@@ -1,0 +1,151 @@
+// The plastic stress divergence in the MPS operator and the Drucker-Prager material model.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "embank/solver/material.h"
+#include "embank/solver/mps_elastic.h"
+#include "test_lattice.h"
+
+namespace embank::solver {
+namespace {
+
+using testing::Block;
+using testing::make_block;
+
+MaterialParameters never_yields(double e, double nu) {
+  MaterialParameters p;
+  p.model = "drucker_prager";
+  p.youngs_modulus = e;
+  p.poisson_ratio = nu;
+  p.cohesion = 1e30;  // the state's plastic strain stays as set
+  p.friction_angle = 30.0;
+  return p;
+}
+
+// With a frozen plastic strain the force is still minus the energy gradient, for positions
+// and rotations, and forces and torques still balance (momentum is conserved).
+TEST(Plasticity, FrozenPlasticStrainIsConservativeAndBalanced) {
+  Block b = make_block(LatticeType::kHexagonal, 12, 10);
+  const double e = 3.0, nu = 0.25;
+  const auto mat = ElasticConstants::from_young(e, nu);
+  MpsElasticOperator op(b.ps, {mat}, b.re, b.n0, PeriodicX{}, OperatorForm::kCorrected, NumberDensity::kParticle);
+  const auto model = make_material_model(never_yields(e, nu));
+  PlasticState st;
+  st.resize(b.ps.size());
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1e-5, 1e-5), up(-1e-3, 1e-3);
+  for (auto& v : st.plastic_strain) v = up(rng);
+  for (std::size_t i = 0; i < b.ps.size(); ++i) {
+    b.ps.x[i] = b.ps.x0[i] + Vec2(u(rng), u(rng));
+    b.ps.theta[i] = u(rng);
+  }
+  PlasticityHook hook{{model.get()}, &st};
+  ForceField f;
+  op.compute(b.ps, 0.0, f, &hook);
+  Vec2 sum = Vec2::Zero();
+  double mom = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < b.ps.size(); ++i) {
+    sum += f.force[i];
+    mom += b.ps.x[i].x() * f.force[i].y() - b.ps.x[i].y() * f.force[i].x() + f.torque[i];
+    scale += f.force[i].norm() * (1 + b.ps.x[i].norm());
+  }
+  EXPECT_LT(sum.norm() / scale, 1e-13);
+  EXPECT_LT(std::abs(mom) / scale, 1e-13);
+  const double h = 1e-8;
+  for (std::size_t i : {b.center, std::size_t{1}, b.ps.size() - 2}) {
+    for (int c = 0; c < 2; ++c) {
+      double& dof = b.ps.x[i][c];
+      const double keep = dof;
+      dof = keep + h;
+      const double ep = op.strain_energy(b.ps, &st);
+      dof = keep - h;
+      const double em = op.strain_energy(b.ps, &st);
+      dof = keep;
+      const double ref = f.force[i].norm() + 1e-12;
+      EXPECT_NEAR(-(ep - em) / (2 * h), f.force[i][c], 2e-3 * ref) << i << " " << c;
+    }
+  }
+}
+
+// A uniform plastic strain equal to the applied affine strain leaves interior particles
+// stress free and force free: the plastic term cancels the elastic one exactly.
+TEST(Plasticity, PlasticStrainEqualToTotalStrainIsStressFree) {
+  Block b = make_block(LatticeType::kHexagonal, 30, 30);
+  const double e = 2.0, nu = 0.3;
+  const auto mat = ElasticConstants::from_young(e, nu);
+  MpsElasticOperator op(b.ps, {mat}, b.re, b.n0, PeriodicX{}, OperatorForm::kCorrected, NumberDensity::kParticle);
+  const auto model = make_material_model(never_yields(e, nu));
+  PlasticState st;
+  st.resize(b.ps.size());
+  const double s = 1e-7, exx = 2 * s, eyy = -s, exy = 0.5 * s;
+  for (std::size_t i = 0; i < b.ps.size(); ++i) {
+    const Vec2& p = b.ps.x0[i];
+    b.ps.x[i] = p + Vec2(exx * p.x() + exy * p.y(), exy * p.x() + eyy * p.y());
+    st.plastic_strain[4 * i + 0] = exx;
+    st.plastic_strain[4 * i + 1] = eyy;
+    st.plastic_strain[4 * i + 2] = exy;
+  }
+  PlasticityHook hook{{model.get()}, &st};
+  ForceField f;
+  op.compute(b.ps, 0.0, f, &hook);
+  std::vector<double> strain, stress;
+  op.strain_stress(b.ps, strain, stress, &st);
+  const double re = b.re;
+  int checked = 0;
+  for (std::size_t i = 0; i < b.ps.size(); ++i) {
+    const Vec2& p = b.ps.x0[i];
+    if (std::abs(p.x()) > 15 - 2 * re - 1 || std::abs(p.y()) > 13 - 2 * re - 1) continue;
+    ++checked;
+    EXPECT_NEAR(f.force[i].norm(), 0.0, 1e-12 * e);
+    for (int c = 0; c < 4; ++c) EXPECT_NEAR(stress[4 * i + c], 0.0, 1e-6 * e * s);
+  }
+  EXPECT_GT(checked, 20);
+}
+
+// Material point: drive the DP model through simple shear under a confining pressure
+// (plane strain, psi = 0): in steady flow the stress meets Mohr-Coulomb,
+// (s1 - s3)/2 = c cos phi - (s1 + s3)/2 sin phi (validation.md item 6).
+TEST(Plasticity, SimpleShearSteadyFlowMeetsMohrCoulomb) {
+  MaterialParameters p;
+  p.model = "drucker_prager";
+  p.youngs_modulus = 5e7;
+  p.poisson_ratio = 0.3;
+  p.cohesion = 1e4;
+  p.friction_angle = 30.0;
+  p.dilatancy_angle = 0.0;
+  const auto model = make_material_model(p);
+  PlasticState st;
+  st.resize(1);
+  std::vector<double> strain(3, 0.0), sig_p(3, 0.0);
+  const std::int32_t mat = 0;
+  const double theta = 0.0, vol = 1.0;
+  MaterialBatch batch{0, 1, 0, &mat, &theta, &vol, strain.data(), sig_p.data()};
+  const auto el = ElasticConstants::from_young(p.youngs_modulus, p.poisson_ratio);
+  const double deg = M_PI / 180;
+  // Isotropic compression first, then shear at constant volume.
+  const double ev = -2e-3;
+  double worst = 0.0;
+  for (int k = 0; k <= 4000; ++k) {
+    strain[0] = strain[1] = ev / 2;
+    strain[2] = 1e-5 * k;
+    model->update(batch, st);
+    // Stress = C : (eps - eps^p).
+    const double* ep = st.plastic_strain.data();
+    const double exx = strain[0] - ep[0], eyy = strain[1] - ep[1], exy = strain[2] - ep[2], ezz = -ep[3];
+    const double tr = exx + eyy + ezz;
+    const double sxx = el.lambda * tr + 2 * el.mu * exx, syy = el.lambda * tr + 2 * el.mu * eyy,
+                 sxy = 2 * el.mu * exy;
+    const double center = 0.5 * (sxx + syy), radius = std::hypot(0.5 * (sxx - syy), sxy);
+    if (k > 3000) {
+      const double mc = p.cohesion * std::cos(30 * deg) - center * std::sin(30 * deg);
+      worst = std::max(worst, std::abs(radius - mc) / mc);
+    }
+  }
+  EXPECT_GT(st.equivalent[0], 1e-3);
+  EXPECT_LT(worst, 1e-3);
+}
+
+}  // namespace
+}  // namespace embank::solver
