@@ -38,6 +38,8 @@ struct Case {
 
 /// Every case, registered in one place (verify_cases.cpp).
 const std::vector<Case>& all_cases();
+/// The elasto-plastic cases (verify_plastic.cpp), part of all_cases().
+std::vector<Case> plastic_cases();
 
 /// Error measure: relative to the reference, or absolute when the reference is 0.
 double relative_error(double value, double reference);

@@ -9,6 +9,7 @@
 #include "embank/solver/mps_elastic.h"
 #include "embank/solver/simulation.h"
 #include "verify.h"
+#include "verify_util.h"
 
 namespace embank::verify {
 namespace {
@@ -16,37 +17,6 @@ namespace {
 using solver::Simulation;
 using solver::Vec2;
 constexpr double kPi = std::numbers::pi;
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-Row make_row(const std::string& c, const std::string& q, std::optional<double> l0,
-             std::size_t particles, std::int64_t steps, double wall, double value, double ref,
-             double tol, bool absolute = false) {
-  Row r;
-  r.case_name = c;
-  r.quantity = q;
-  r.l0 = l0;
-  r.particles = particles;
-  r.steps = steps;
-  r.wall_s = wall;
-  r.value = value;
-  r.reference = ref;
-  r.error = absolute ? std::abs(value - ref) : relative_error(value, ref);
-  r.tolerance = tol;
-  r.pass = r.error <= tol;
-  return r;
-}
-
-MaterialSpec material(const std::string& name, double e, double nu, double rho) {
-  MaterialSpec m;
-  m.name = name;
-  m.youngs_modulus = e;
-  m.poisson_ratio = nu;
-  m.density = rho;
-  return m;
-}
 
 // ---------------------------------------------------------------------------------------
 // Soil column on a rigid base, laterally periodic: rows of hexagonal lattice, H = rows dy.
@@ -469,7 +439,8 @@ double relative_error(double value, double reference) {
 }
 
 const std::vector<Case>& all_cases() {
-  static const std::vector<Case> cases = {
+  static const std::vector<Case> cases = [] {
+    std::vector<Case> c = {
       {"patch", "affine strain, rigid rotation and quadratic fields on the hexagonal lattice (validation.md 1)",
        run_patch},
       {"plate", "Gray et al. 2001 oscillating plate, period 0.2540 s, H/l0 = 10, 20, 40 rows (validation.md 2)",
@@ -479,7 +450,10 @@ const std::vector<Case>& all_cases() {
       {"gravity", "K0 column under gravity after the geostatic stage (validation.md 4)", run_gravity},
       {"damping", "free vibration of the column, Rayleigh h = 0.05 at modes 1 and 2 (validation.md 5)",
        run_damping},
-  };
+    };
+    for (auto& p : plastic_cases()) c.push_back(std::move(p));
+    return c;
+  }();
   return cases;
 }
 

@@ -154,7 +154,10 @@ int run_verify(const DriverOptions& opt) {
   }
   if (!opt.quick) apply_finest_rule(rows);
   if (opt.quick && opt.update_regression) {
+    // Merge: cases not run keep their stored values.
     nlohmann::json out;
+    if (std::ifstream in(regression_file(opt)); in) out = nlohmann::json::parse(in, nullptr, false);
+    if (out.is_discarded() || !out.is_object()) out = nlohmann::json::object();
     out["provenance"] = std::string("embank verify --all --quick --update-regression, code ") + git_describe() +
                         "; values are the coarsest resolution of each case. Tolerances: 1e-5 relative "
                         "(1e-12 absolute for round-off quantities below 1e-9), loose enough for compiler and "

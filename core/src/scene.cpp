@@ -53,6 +53,16 @@ constexpr std::array<Named<NumberDensity>, 2> kNumberDensities{{
     {NumberDensity::kParticle, "particle"},
     {NumberDensity::kInterior, "interior"},
 }};
+constexpr std::array<Named<YieldFit>, 3> kYieldFits{{
+    {YieldFit::kPlaneStrain, "plane_strain"},
+    {YieldFit::kOuter, "outer"},
+    {YieldFit::kInner, "inner"},
+}};
+constexpr std::array<Named<ContactMode>, 3> kContactModes{{
+    {ContactMode::kAuto, "auto"},
+    {ContactMode::kOn, "on"},
+    {ContactMode::kOff, "off"},
+}};
 constexpr std::array<Named<MotionType>, 5> kMotionTypes{{
     {MotionType::kFixed, "fixed"},
     {MotionType::kRicker, "ricker"},
@@ -172,10 +182,46 @@ const Section& scene_schema() {
       .doc = "Material models, referred to by name from bodies and walls. At least one.",
       .entries = {
           text("name", kRequired, "name used by bodies and walls").set_unique(),
-          choice("model", "linear_elastic", {"linear_elastic"}, "material model"),
+          choice("model", "linear_elastic", {"linear_elastic", "drucker_prager"}, "material model"),
           real("E", kRequired, gt(0), "Pa", "Young's modulus"),
           real("nu", kRequired, between(-1, true, 0.5, true), "-", "Poisson's ratio"),
           real("density", kRequired, gt(0), "kg/m3", "mass density"),
+          real("c", 0.0, ge(0), "Pa", "cohesion (drucker_prager)"),
+          real("phi", 0.0, between(0, false, 90, true), "deg", "friction angle (drucker_prager)"),
+          real("psi", 0.0, ge(0), "deg", "dilatancy angle, 0 <= psi <= phi (drucker_prager)"),
+          choice("fit", "plane_strain", names_of(kYieldFits),
+                 "how the Drucker-Prager cone matches Mohr-Coulomb (validation.md item 6)"),
+          boolean("cutting", true, "cut bonds for good on tensile failure (drucker_prager)"),
+      },
+      .discriminator = "model",
+      .variants = {
+          {.value = "linear_elastic",
+           .doc = "linear elastic",
+           .keys = {{.key = "name"}, {.key = "E"}, {.key = "nu"}, {.key = "density"}}},
+          {.value = "drucker_prager",
+           .doc = "Drucker-Prager, perfectly plastic, yield evaluated per particle",
+           .keys = {{.key = "name"},
+                    {.key = "E"},
+                    {.key = "nu"},
+                    {.key = "density"},
+                    {.key = "c"},
+                    {.key = "phi"},
+                    {.key = "psi"},
+                    {.key = "fit"},
+                    {.key = "cutting"}}},
+      }};
+  static const Section kContact{
+      .doc =
+          "DEM contact between particles that are not bonded (never were, or cut): normal "
+          "spring and dashpot, tangential spring with Coulomb friction, also against walls.",
+      .entries = {
+          choice("mode", "auto", names_of(kContactModes),
+                 "auto: on when some drucker_prager material can cut bonds; on; off"),
+          real("stiffness_factor", 1.0, gt(0), "-", "normal stiffness k_n = factor x E of the pair"),
+          real("tangential_ratio", 0.5, gt(0), "-", "k_t / k_n"),
+          real("restitution", 0.5, between(0, true, 1, false), "-", "normal coefficient of restitution"),
+          real("friction_angle", 30.0, between(0, false, 90, true), "deg", "Coulomb friction angle"),
+          real("distance_ratio", 1.0, gt(0), "-", "contact distance / l0"),
       }};
   static const Section kBody{
       .doc =
@@ -275,6 +321,7 @@ const Section& scene_schema() {
           schema::table("damping", kDamping, "Rayleigh damping"),
           schema::table("geostatic", kGeostatic, "geostatic stage"),
           schema::table("output", kOutput, "results sampling"),
+          table("contact", kContact, "DEM contact"),
           tables("materials", kMaterial, 1, "materials"),
           tables("bodies", kBody, 1, "soil bodies"),
           tables("walls", kWall, 0, "rigid moving walls"),
@@ -395,6 +442,22 @@ Scene scene_from_tree(const json& t) {
     spec.youngs_modulus = m.at("E").get<double>();
     spec.poisson_ratio = m.at("nu").get<double>();
     spec.density = m.at("density").get<double>();
+    if (spec.model == "drucker_prager") {
+      spec.cohesion = m.at("c").get<double>();
+      spec.friction_angle = m.at("phi").get<double>();
+      spec.dilatancy_angle = m.at("psi").get<double>();
+      spec.fit = value_of(m.at("fit").get<std::string>(), kYieldFits);
+      spec.cutting = m.at("cutting").get<bool>();
+    }
+  }
+  {
+    const json& c = t.at("contact");
+    s.contact.mode = value_of(c.at("mode").get<std::string>(), kContactModes);
+    s.contact.stiffness_factor = c.at("stiffness_factor").get<double>();
+    s.contact.tangential_ratio = c.at("tangential_ratio").get<double>();
+    s.contact.restitution = c.at("restitution").get<double>();
+    s.contact.friction_angle = c.at("friction_angle").get<double>();
+    s.contact.distance_ratio = c.at("distance_ratio").get<double>();
   }
   for (const json& b : t.at("bodies")) {
     BodySpec& spec = s.bodies.emplace_back();
@@ -549,6 +612,19 @@ void normalise(Vec2d& v) {
   v[1] /= n;
 }
 
+/// The dilatancy angle cannot exceed the friction angle (0 <= psi <= phi).
+void check_dilatancy(const Scene& s, const schema::Resolved& r, const std::string& source) {
+  for (std::size_t i = 0; i < s.materials.size(); ++i) {
+    const MaterialSpec& m = s.materials[i];
+    if (m.model != "drucker_prager" || m.dilatancy_angle <= m.friction_angle) continue;
+    const std::string key = "materials[" + std::to_string(i) + "].psi";
+    throw InputError(source, r.line_of(key), key,
+                     "dilatancy angle " + std::to_string(m.dilatancy_angle) +
+                         " deg exceeds the friction angle phi = " + std::to_string(m.friction_angle) +
+                         " deg: expected 0 <= psi <= phi");
+  }
+}
+
 /// With damping and several moving walls, "relative to the moving wall" is ambiguous.
 void check_reference_wall(const Scene& s, const schema::Resolved& r, const std::string& source) {
   if (!s.damping.reference_wall.empty() || !(s.damping.ratio > 0.0)) return;
@@ -625,6 +701,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name,
     m.table = read_motion_table(m.file, source_name, resolved.line_of(key), key);
   }
   check_reference_wall(scene, resolved, source_name);
+  check_dilatancy(scene, resolved, source_name);
   return scene;
 }
 
@@ -642,6 +719,7 @@ void validate_scene(const Scene& scene) {
     }
   }
   check_reference_wall(scene, resolved, source);
+  check_dilatancy(scene, resolved, source);
 }
 
 nlohmann::json scene_to_json(const Scene& s) {
@@ -674,12 +752,26 @@ nlohmann::json scene_to_json(const Scene& s) {
                  {"history_interval", s.output.history_interval}};
   j["materials"] = json::array();
   for (const MaterialSpec& m : s.materials) {
-    j["materials"].push_back({{"name", m.name},
-                              {"model", m.model},
-                              {"E", m.youngs_modulus},
-                              {"nu", m.poisson_ratio},
-                              {"density", m.density}});
+    json mj = {{"name", m.name},
+               {"model", m.model},
+               {"E", m.youngs_modulus},
+               {"nu", m.poisson_ratio},
+               {"density", m.density}};
+    if (m.model == "drucker_prager") {
+      mj["c"] = m.cohesion;
+      mj["phi"] = m.friction_angle;
+      mj["psi"] = m.dilatancy_angle;
+      mj["fit"] = name_of(m.fit, kYieldFits);
+      mj["cutting"] = m.cutting;
+    }
+    j["materials"].push_back(mj);
   }
+  j["contact"] = {{"mode", name_of(s.contact.mode, kContactModes)},
+                  {"stiffness_factor", s.contact.stiffness_factor},
+                  {"tangential_ratio", s.contact.tangential_ratio},
+                  {"restitution", s.contact.restitution},
+                  {"friction_angle", s.contact.friction_angle},
+                  {"distance_ratio", s.contact.distance_ratio}};
   j["bodies"] = json::array();
   for (const BodySpec& b : s.bodies) {
     j["bodies"].push_back(

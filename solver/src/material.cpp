@@ -52,6 +52,13 @@ class DruckerPragerModel final : public MaterialModel {
                                   lambda_ * tr + 2 * mu_ * e_zz};
       const DpReturn<double> r = dp_return_map(trial, bulk_, mu_, dp_);
       st.tensile[i] = r.apex ? 1 : 0;
+      {
+        const auto& q = r.stress;
+        const double i1 = q.xx + q.yy + q.zz;
+        const double f = dp_yield_function(q, dp_);
+        const double sj2 = f + dp_.kappa - dp_.alpha * i1;  // sqrt(J2)
+        st.yield_ratio[i] = f / (dp_.kappa + dp_.alpha * std::abs(i1) + sj2 + 1e-300);
+      }
       if (r.plastic) {
         // d eps^p = C^-1 (sigma_trial - sigma): exact consistency with the returned stress.
         const double dxx = trial.xx - r.stress.xx, dyy = trial.yy - r.stress.yy, dxy = trial.xy - r.stress.xy,

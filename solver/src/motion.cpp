@@ -44,8 +44,16 @@ WallDriver::WallDriver(const MotionSpec& m) : spec_(m), dir_(m.direction[0], m.d
   if (n > 0.0) dir_ /= n;
 }
 
+WallDriver::WallDriver(std::function<Vec2(double)> path) : dir_(1.0, 0.0), path_(std::move(path)) {}
+
 void WallDriver::reset(double dt) {
   d_ = v_ = a_ = 0.0;
+  if (path_) {
+    path_d_ = path_(0.0);
+    path_v_ = (path_d_ - path_(-dt)) / dt;
+    path_a_.setZero();
+    return;
+  }
   if (!moves()) return;
   if (spec_.quantity == MotionQuantity::kVelocity) {
     v_ = motion_value(spec_, -0.5 * dt);
@@ -57,6 +65,14 @@ void WallDriver::reset(double dt) {
 
 void WallDriver::advance(double t_n, double dt) {
   if (!moves()) return;
+  if (path_) {
+    const Vec2 d_new = path_(t_n + dt);
+    const Vec2 v_new = (d_new - path_d_) / dt;
+    path_a_ = (v_new - path_v_) / dt;
+    path_v_ = v_new;
+    path_d_ = d_new;
+    return;
+  }
   const double v_old = v_;
   switch (spec_.quantity) {
     case MotionQuantity::kAcceleration:

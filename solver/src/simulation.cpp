@@ -434,6 +434,10 @@ void Simulation::step(bool geostatic, bool record_energy) {
   }
 }
 
+void Simulation::set_wall_path(std::size_t k, std::function<Vec2(double)> path) {
+  walls_.at(k) = WallDriver(std::move(path));
+}
+
 const PlasticState* Simulation::plastic_ptr() const { return plastic_enabled_ ? &plastic_ : nullptr; }
 
 double Simulation::plastic_dissipation() const {

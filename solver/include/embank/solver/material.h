@@ -25,7 +25,11 @@ struct PlasticState {
   std::vector<double> equivalent;      ///< accumulated sqrt(2/3 de:de) of the deviatoric increments
   std::vector<double> dissipation;     ///< accumulated V sigma : d eps^p [J/m]
   std::vector<std::uint8_t> tensile;   ///< 1 when the last return went to the apex
+  /// f / (kappa + alpha |I1| + sqrt J2) of the stress after the last update (a check of the
+  /// return map: <= 0 when elastic, round-off when plastic).
+  std::vector<double> yield_ratio;
   void resize(std::size_t n) {
+    yield_ratio.assign(n, 0.0);
     plastic_strain.assign(4 * n, 0.0);
     equivalent.assign(n, 0.0);
     dissipation.assign(n, 0.0);

@@ -1,6 +1,7 @@
 #pragma once
 // Prescribed wall motions (scene.h MotionSpec) and the rigid wall driver.
 
+#include <functional>
 #include <vector>
 
 #include "embank/core/scene.h"
@@ -18,16 +19,19 @@ double motion_value(const MotionSpec& m, double t);
 class WallDriver {
  public:
   explicit WallDriver(const MotionSpec& m);
+  /// A wall following a displacement path d(t) given in code (verification drivers and
+  /// tests: multi-phase loading). d(0) should be 0.
+  explicit WallDriver(std::function<Vec2(double)> path);
 
   /// Advances from t_n to t_n + dt: sets velocity(n + 1/2) and displacement(n + 1).
   void advance(double t_n, double dt);
 
-  bool moves() const { return spec_.type != MotionType::kFixed; }
-  Vec2 displacement() const { return dir_ * d_; }
+  bool moves() const { return path_ || spec_.type != MotionType::kFixed; }
+  Vec2 displacement() const { return path_ ? path_d_ : Vec2(dir_ * d_); }
   /// Velocity at n + 1/2 after advance().
-  Vec2 velocity() const { return dir_ * v_; }
+  Vec2 velocity() const { return path_ ? path_v_ : Vec2(dir_ * v_); }
   /// Acceleration (v(n+1/2) - v(n-1/2)) / dt of the last advance().
-  Vec2 acceleration() const { return dir_ * a_; }
+  Vec2 acceleration() const { return path_ ? path_a_ : Vec2(dir_ * a_); }
   /// Back to the state before t = 0 for steps of dt: the velocity at -dt/2 and the
   /// displacement at 0 that the motion prescribes (both 0 for an acceleration input).
   void reset(double dt);
@@ -36,6 +40,8 @@ class WallDriver {
   MotionSpec spec_;
   Vec2 dir_;
   double d_ = 0.0, v_ = 0.0, a_ = 0.0;
+  std::function<Vec2(double)> path_;
+  Vec2 path_d_ = Vec2::Zero(), path_v_ = Vec2::Zero(), path_a_ = Vec2::Zero();
 };
 
 }  // namespace embank::solver

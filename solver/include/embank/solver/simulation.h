@@ -142,6 +142,9 @@ class Simulation {
 
   void snapshot_fields(SnapshotFields& out) const;
 
+  /// Replaces wall k's motion by a displacement path given in code (d(0) = 0).
+  void set_wall_path(std::size_t k, std::function<Vec2(double)> path);
+
   /// Resets time, step count and energy bookkeeping for a new stage named `name`.
   void begin_stage(const std::string& name);
 

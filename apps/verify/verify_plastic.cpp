@@ -1,0 +1,216 @@
+// Verification cases of the elasto-plastic solver (validation.md items 6, 7, 9b).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cmath>
+#include <numbers>
+
+#include "embank/solver/drucker_prager.h"
+#include "embank/solver/simulation.h"
+#include "verify.h"
+#include "verify_util.h"
+
+namespace embank::verify {
+namespace {
+
+using solver::Simulation;
+using solver::Vec2;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// ---------------------------------------------------------------------------------------
+// dp_fit: alpha and kappa of every fit against closed forms written out independently,
+// and against validation.md's four-digit table at phi = 20 deg.
+std::vector<Row> run_dp_fit(bool) {
+  std::vector<Row> rows;
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c = 1.0, phi = 20.0, sp = std::sin(phi * kDeg), cp = std::cos(phi * kDeg), tp = std::tan(phi * kDeg);
+  const double s3 = std::sqrt(3.0);
+  struct Ref {
+    const char* name;
+    solver::DpFit fit;
+    double psi, alpha, kappa, table_alpha, table_kappa;
+  };
+  const Ref refs[] = {
+      {"outer", solver::DpFit::kOuter, phi, 2 * sp / (s3 * (3 - sp)), 6 * c * cp / (s3 * (3 - sp)), 0.1486, 1.2247},
+      {"inner", solver::DpFit::kInner, phi, 2 * sp / (s3 * (3 + sp)), 6 * c * cp / (s3 * (3 + sp)), 0.1182, 0.9740},
+      {"plane strain associated", solver::DpFit::kPlaneStrain, phi, tp / std::sqrt(9 + 12 * tp * tp),
+       3 * c / std::sqrt(9 + 12 * tp * tp), 0.1118, 0.9219},
+      {"plane strain psi = 0", solver::DpFit::kPlaneStrain, 0.0, sp / 3, c * cp, sp / 3, c * cp},
+  };
+  for (const auto& r : refs) {
+    const auto p = solver::drucker_prager_fit(c, phi, r.psi, r.fit);
+    const double wall = seconds_since(t0);
+    rows.push_back(make_row("dp_fit", std::string(r.name) + " alpha, closed form (rel)", std::nullopt, 0, 0, wall,
+                            p.alpha, r.alpha, 1e-12));
+    rows.push_back(make_row("dp_fit", std::string(r.name) + " kappa / c, closed form (rel)", std::nullopt, 0, 0,
+                            wall, p.kappa, r.kappa, 1e-12));
+    rows.push_back(make_row("dp_fit", std::string(r.name) + " alpha, validation.md table (abs)", std::nullopt, 0, 0,
+                            wall, p.alpha, r.table_alpha, 5e-5, true));
+    rows.push_back(make_row("dp_fit", std::string(r.name) + " kappa / c, validation.md table (abs)", std::nullopt, 0,
+                            0, wall, p.kappa, r.table_kappa, 5e-5, true));
+  }
+  return rows;
+}
+
+// ---------------------------------------------------------------------------------------
+// element: a laterally periodic block between a fixed bottom wall and a top wall that first
+// compresses it, then shears it at constant height, slowly (quasi-static, heavily damped).
+// In steady plastic flow (psi = 0) the interior stress meets Mohr-Coulomb.
+std::vector<Row> run_element(bool quick) {
+  std::vector<Row> rows;
+  const double c = 1e4, phi = 30.0, e = 5e7, nu = 0.3, rho = 2000.0;
+  std::vector<int> resolutions = quick ? std::vector<int>{8} : std::vector<int>{8, 16, 32};
+  for (int n : resolutions) {
+    const double height = 1.0, dy = height / n, l0 = 2.0 * dy / std::sqrt(3.0);
+    Scene s;
+    s.title = "element test";
+    s.lattice.l0 = l0;
+    MaterialSpec m = material("soil", e, nu, rho);
+    m.model = "drucker_prager";
+    m.cohesion = c;
+    m.friction_angle = phi;
+    m.dilatancy_angle = 0.0;
+    m.cutting = false;
+    s.materials.push_back(m);
+    const double width = 8 * l0;
+    s.domain = {0.0, width, -6 * dy, height + 6 * dy, true};
+    s.bodies.push_back(rectangle_body("block", "soil", 0.0, width, 0.0, height));
+    s.walls.push_back(rectangle_wall("bottom", "soil", 0.0, width, -4 * dy, 0.0));
+    s.walls.push_back(rectangle_wall("top", "soil", 0.0, width, height, height + 4 * dy));
+    s.physics.gravity = {0.0, 0.0};
+    s.damping.ratio = 0.3;
+    s.damping.f1 = 5.0;
+    s.damping.f2 = 200.0;
+    s.damping.reference_wall = "bottom";
+    const double t_comp = 0.5, t_shear = 2.0, ev = 2e-3, gamma = 0.02;
+    s.time.duration = t_comp + t_shear;
+    const auto t0 = std::chrono::steady_clock::now();
+    Simulation sim(s);
+    sim.set_wall_path(1, [=](double t) {
+      const double a = std::clamp(t / t_comp, 0.0, 1.0);
+      const double b = std::clamp((t - t_comp) / t_shear, 0.0, 1.0);
+      // Smooth ramps (zero rate at both ends) keep the loading quasi-static.
+      const double sa = a * a * (3 - 2 * a), sb = b * b * (3 - 2 * b);
+      return Vec2(gamma * height * sb, -ev * height * sa);
+    });
+    sim.begin_stage("dynamic");
+    const double dt = sim.time_step().dt;
+    const auto steps = static_cast<std::int64_t>(s.time.duration / dt);
+    double worst_f = -1e300;
+    for (std::int64_t k = 0; k < steps; ++k) {
+      sim.step(false, false);
+      const auto& st = sim.plastic_state();
+      for (std::size_t i = 0; i < st.yield_ratio.size(); ++i) worst_f = std::max(worst_f, st.yield_ratio[i]);
+    }
+    solver::SnapshotFields f;
+    sim.snapshot_fields(f);
+    const auto& ps = sim.particles();
+    const double re = s.lattice.re_ratio * l0;
+    double sxx = 0, syy = 0, sxy = 0, cnt = 0;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      if (!ps.is_soil(i) || ps.x0[i].y() < re || ps.x0[i].y() > height - re) continue;
+      sxx += f.stress[4 * i];
+      syy += f.stress[4 * i + 1];
+      sxy += f.stress[4 * i + 2];
+      ++cnt;
+    }
+    sxx /= cnt;
+    syy /= cnt;
+    sxy /= cnt;
+    const double center = 0.5 * (sxx + syy), radius = std::hypot(0.5 * (sxx - syy), sxy);
+    const double mc = c * std::cos(phi * kDeg) - center * std::sin(phi * kDeg);
+    const double wall = seconds_since(t0);
+    rows.push_back(make_row("element", "(s1 - s3)/2 vs Mohr-Coulomb c cos phi - (s1 + s3)/2 sin phi (rel)", l0,
+                            ps.size(), steps, wall, radius, mc, 0.01));
+    rows.push_back(make_row("element", "max f / (kappa + alpha |I1| + sqrt J2) after a return (abs)", l0, ps.size(),
+                            steps, wall, std::max(worst_f, 0.0), 0.0, 1e-10, true));
+  }
+  return rows;
+}
+
+// ---------------------------------------------------------------------------------------
+// vertical_cut: c-only soil (phi = 0) with a vertical free face on a rigid base, loaded by
+// gravity through the geostatic stage. Taylor: critical height 3.83 c / gamma.
+struct CutResult {
+  bool converged = false;
+  double corner_disp = 0.0;  // [m]
+  std::size_t particles = 0;
+  std::int64_t steps = 0;
+};
+
+CutResult vertical_cut(double height, double l0, double c, double gamma) {
+  Scene s;
+  s.title = "vertical cut";
+  s.lattice.l0 = l0;
+  const double rho = gamma / 9.81;
+  MaterialSpec m = material("clay", 2e7, 0.3, rho);
+  m.model = "drucker_prager";
+  m.cohesion = c;
+  m.friction_angle = 0.0;
+  s.materials.push_back(m);
+  const double width = 3.0 * height;
+  const double dy = l0 * std::sqrt(3.0) / 2.0;
+  s.domain = {-1.0 - 4 * l0, width + 2 * height, -4 * dy - 1.0, 2 * height};
+  s.bodies.push_back(rectangle_body("soil", "clay", 0.0, width, 0.0, height));
+  // A rigid base under the soil and a rigid back wall at the left; the face at x = width is free.
+  s.walls.push_back(rectangle_wall("base", "clay", -4 * l0, width + 2 * height, -4 * dy, 0.0));
+  s.walls.push_back(rectangle_wall("back", "clay", -4 * l0, 0.0, 0.0, height));
+  MonitorSpec mon;
+  mon.name = "corner";
+  mon.position = {width, height};
+  s.monitors.push_back(mon);
+  s.geostatic.enabled = true;
+  s.geostatic.max_steps = static_cast<int>(40000 * (0.25 / l0));
+  s.geostatic.force_tolerance = 1e-4;
+  s.geostatic.kinetic_tolerance = 1e-9;
+  s.time.duration = 0.0;
+  Simulation sim(s);
+  const auto g = sim.run_geostatic(nullptr);
+  CutResult r;
+  r.converged = g.converged;
+  const auto i = sim.monitors()[0].particle;
+  r.corner_disp = (sim.particles().x[i] - sim.particles().x0[i]).norm();
+  r.particles = sim.particles().size();
+  r.steps = g.steps;
+  return r;
+}
+
+std::vector<Row> run_vertical_cut(bool quick) {
+  std::vector<Row> rows;
+  const double c = 2e4, gamma = 2e4, hc = 3.83 * c / gamma;
+  std::vector<double> resolutions = quick ? std::vector<double>{0.25} : std::vector<double>{0.25, 0.125, 0.0625};
+  for (double frac : resolutions) {
+    const double l0 = frac * hc / 1.0;
+    for (double ratio : {0.7, 1.3}) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const CutResult r = vertical_cut(ratio * hc, l0, c, gamma);
+      // Stands: the geostatic stage converges with a small corner displacement; collapses:
+      // it does not converge and the corner has moved by more than 5 % of the height.
+      const double h = ratio * hc;
+      const bool stands = r.converged && r.corner_disp < 0.01 * h;
+      const bool collapses = !r.converged && r.corner_disp > 0.05 * h;
+      const bool outcome = ratio < 1.0 ? stands : collapses;
+      std::fprintf(stderr, "vertical_cut: H = %.2f Hc, l0 = %.4g m: %s after %lld steps, corner moved %.3g H\n",
+                   ratio, l0, r.converged ? "converged" : "not converged", static_cast<long long>(r.steps),
+                   r.corner_disp / h);
+      const std::string q = ratio < 1.0 ? "0.7 Hc stands (1 = yes) (abs)" : "1.3 Hc collapses (1 = yes) (abs)";
+      rows.push_back(make_row("vertical_cut", q, l0, r.particles, r.steps, seconds_since(t0), outcome ? 1.0 : 0.0,
+                              1.0, 0.0, true));
+    }
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::vector<Case> plastic_cases() {
+  return {
+      {"dp_fit", "Drucker-Prager alpha, kappa of the outer, inner and plane-strain fits (validation.md 6)", run_dp_fit},
+      {"element", "plane-strain simple shear of a periodic block into steady flow vs Mohr-Coulomb (validation.md 6)",
+       run_element},
+      {"vertical_cut", "c-only vertical cut: stands at 0.7, collapses at 1.3 times 3.83 c/gamma (validation.md 9b)",
+       run_vertical_cut},
+  };
+}
+
+}  // namespace embank::verify
