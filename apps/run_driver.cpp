@@ -68,6 +68,7 @@ class RunObserver : public solver::Observer {
       s.extra.push_back({"plastic_strain", "-", fields_.plastic_strain.data()});
       s.extra.push_back({"cut_bonds", "-", fields_.cut_bonds.data()});
     }
+    if (!fields_.contacts.empty()) s.extra.push_back({"contacts", "-", fields_.contacts.data()});
     writer_.write_snapshot(s);
     ++snapshots_;
   }
@@ -175,6 +176,8 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   summary["dt_s"] = dt.dt;
   summary["dt"] = dt.dt;
   summary["dt_limit"] = dt.limit;
+  summary["plastic"] = sim.plastic();
+  summary["contact"] = sim.contact() != nullptr;
   summary["results"] = h5.string();
   summary["xdmf"] = writer.xdmf_path().string();
   const auto t_steps = Clock::now();
@@ -211,6 +214,7 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   summary["wall_s"] = wall;
   summary["snapshots"] = obs.snapshots();
   summary["energy_balance_error"] = obs.energy_error();
+  summary["bonds_cut"] = sim.bonds_cut();
   summary["setup_wall_s"] = std::chrono::duration<double>(t_steps - t0).count();
   summary["stages_wall_s"] = step_wall;  // time stepping and output, without setup
   summary["particle_steps_per_s"] =

@@ -79,7 +79,7 @@ double EnergyState::balance_error() const {
   const double work = work_gravity + work_walls;
   const double held = kinetic + strain + contact_energy - initial + damping_loss + local_damping_loss +
                       plastic_loss + fracture_loss + contact_loss;
-  const double scale = std::max({std::abs(work), std::abs(strain), std::abs(kinetic), 1e-300});
+  const double scale = std::max({std::abs(work), std::abs(initial), std::abs(strain), std::abs(kinetic), 1e-300});
   return std::abs(work - held) / scale;
 }
 
@@ -120,6 +120,13 @@ Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& latt
     const double w2 = 2.0 * std::numbers::pi * scene_.damping.f2;
     alpha_ = 2.0 * scene_.damping.ratio * w1 * w2 / (w1 + w2);
     beta_ = 2.0 * scene_.damping.ratio / (w1 + w2);
+  }
+  const bool contact_on = scene_.contact.mode == ContactMode::kOn ||
+                          (scene_.contact.mode == ContactMode::kAuto && cutting_enabled_);
+  if (contact_on) {
+    std::vector<double> youngs;
+    for (const auto& m : scene_.materials) youngs.push_back(m.youngs_modulus);
+    contact_ = std::make_unique<ContactModel>(scene_.contact, youngs, scene_.lattice.l0, periodic_, ps_);
   }
   build_monitors();
   choose_time_step();
@@ -206,15 +213,21 @@ void Simulation::choose_time_step() {
   const double xi = 0.5 * beta_ * omega_max;
   dt_.dt_stability = 0.9 * (2.0 / omega_max) * (std::sqrt(1.0 + xi * xi) - xi);
   dt_.courant_critical = 2.0 / omega_max * cp_max / l0;
+  dt_.dt_contact = contact_ ? contact_->stable_dt(ps_) : 0.0;
   if (scene_.time.dt) {
     dt_.dt = *scene_.time.dt;
     dt_.limit = "fixed";
-  } else if (dt_.dt_courant <= dt_.dt_stability) {
+  } else {
     dt_.dt = dt_.dt_courant;
     dt_.limit = "courant";
-  } else {
-    dt_.dt = dt_.dt_stability;
-    dt_.limit = "stability";
+    if (dt_.dt_stability < dt_.dt) {
+      dt_.dt = dt_.dt_stability;
+      dt_.limit = "stability";
+    }
+    if (contact_ && dt_.dt_contact < dt_.dt) {
+      dt_.dt = dt_.dt_contact;
+      dt_.limit = "contact";
+    }
   }
 }
 
@@ -235,7 +248,8 @@ void Simulation::begin_stage(const std::string& name) {
     if (!ps_.is_soil(i)) continue;
     ke += 0.5 * (ps_.mass[i] * ps_.v[i].squaredNorm() + ps_.inertia[i] * ps_.omega[i] * ps_.omega[i]);
   }
-  initial_energy_ = ke + op_->strain_energy(ps_, plastic_ptr());
+  initial_energy_ = ke + op_->strain_energy(ps_, plastic_ptr()) + (contact_ ? contact_->spring_energy() : 0.0);
+  contact_at_stage_ = contact_ ? contact_->dissipated() : 0.0;
   loss_fracture_ = 0.0;
   plastic_at_stage_ = plastic_dissipation();
   energy_ = EnergyState{};
@@ -264,6 +278,8 @@ void Simulation::step(bool geostatic, bool record_energy) {
   // Phase: forces at x_n, theta_n (damping on the rates at n - 1/2).
   op_->compute(ps_, beta, forces_, plastic_enabled_ ? &hook_ : nullptr);
   const bool damped = !forces_.force_damp.empty();
+  // Phase: contact between unbonded particles, added to the elastic force.
+  if (contact_) contact_->compute(ps_, *op_, dt, forces_.force);
 
   // Phase: walls to n + 1.
   Vec2 ref_v_old = Vec2::Zero(), ref_v_new = Vec2::Zero();
@@ -405,6 +421,10 @@ void Simulation::step(bool geostatic, bool record_energy) {
     e.local_damping_loss = 0.5 * (loss_local_prev + loss_local_);
     e.plastic_loss = plastic_dissipation() - plastic_at_stage_;
     e.fracture_loss = loss_fracture_;
+    if (contact_) {
+      e.contact_energy = contact_->spring_energy();
+      e.contact_loss = contact_->dissipated() - contact_at_stage_;
+    }
     e.initial = initial_energy_;
   }
 
@@ -428,6 +448,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
       const std::size_t cut = op_->cut_stretched_bonds(ps_, failing);
       if (cut > 0) {
         bonds_cut_ += cut;
+        if (contact_) contact_->invalidate();
         loss_fracture_ += before - op_->strain_energy(ps_, &plastic_);
       }
     }
@@ -575,6 +596,11 @@ void Simulation::snapshot_fields(SnapshotFields& out) const {
   } else {
     out.plastic_strain.clear();
     out.cut_bonds.clear();
+  }
+  if (contact_) {
+    out.contacts.assign(contact_->contact_count().begin(), contact_->contact_count().end());
+  } else {
+    out.contacts.clear();
   }
 }
 

@@ -220,3 +220,95 @@ TEST(Simulation, AutomaticTimeStepLimits) {
 
 }  // namespace
 }  // namespace embank::solver
+
+namespace embank::solver {
+namespace {
+
+// A particle dropped on a wall rebounds with the coefficient of restitution of the contact;
+// a block of bonded particles rebounds with an effective restitution of its own (the
+// dashpots act on the particles, the impact on the block: the block's damping ratio is
+// that of the contacts times sqrt(bottom-row mass / block mass)), stated by the second test.
+// Energy is booked in both.
+struct Drop {
+  double restitution = 0.0, balance = 0.0;
+};
+
+Drop drop(double e, double height, LatticeType type) {
+  {
+    Scene s = block_scene(height > 0.05 ? 0.3 : 0.04, height, 0.05);
+    s.lattice.type = type;
+    s.bodies[0].y_min = 0.2;
+    s.bodies[0].y_max = 0.2 + height;
+    // No gravity: its impulse during the contact would bias the rebound; the block is
+    // thrown at the wall instead.
+    s.physics.gravity = {0.0, 0.0};
+    s.contact.mode = ContactMode::kOn;
+    s.contact.restitution = e;
+    s.contact.stiffness_factor = 0.02;
+    s.contact.friction_angle = 30.0;
+    WallSpec floor;
+    floor.name = "floor";
+    floor.material = "soil";
+    floor.x_min = -0.5;
+    floor.x_max = 0.9;
+    floor.y_min = -0.2;
+    floor.y_max = 0.0;
+    s.walls.push_back(floor);
+    Simulation sim(s);
+    EXPECT_NE(sim.contact(), nullptr);
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      if (sim.particles().is_soil(i)) sim.particles().v[i] = Vec2(0.0, -2.0);
+    sim.begin_stage("dynamic");
+    auto vcm = [&]() {
+      double p = 0.0, m = 0.0;
+      for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+        if (!sim.particles().is_soil(i)) continue;
+        p += sim.particles().mass[i] * sim.particles().v[i].y();
+        m += sim.particles().mass[i];
+      }
+      return p / m;
+    };
+    double v_in = 0.0, v_out = 0.0;
+    bool touched = false;
+    const double dt = sim.time_step().dt;
+    for (int k = 0; k < static_cast<int>(0.4 / dt); ++k) {
+      const double before = vcm();
+      sim.step(false, k % 50 == 0);
+      std::int32_t touching = 0;
+      for (auto c : sim.contact()->contact_count()) touching += c;
+      if (touching > 0 && !touched) {
+        touched = true;
+        v_in = before;
+      }
+      // The rebound velocity is the velocity when the contact lets go.
+      if (touched && touching == 0) {
+        v_out = vcm();
+        break;
+      }
+    }
+    EXPECT_TRUE(touched);
+    EXPECT_LT(v_in, 0.0);
+    sim.step(false, true);
+    return {v_out / -v_in, sim.energy().balance_error()};
+  }
+}
+
+TEST(Contact, DroppedParticleReboundsWithTheRestitution) {
+  for (double e : {0.3, 0.5, 0.8}) {
+    // One site on the square lattice, right above one wall particle: a single contact.
+    const Drop d = drop(e, 0.04, LatticeType::kSquare);
+    EXPECT_NEAR(d.restitution, e, 0.05 * e) << "restitution " << e;
+    EXPECT_LT(d.balance, 0.02);
+  }
+}
+
+TEST(Contact, DroppedBlockReboundsWithLessDissipation) {
+  const Drop one = drop(0.5, 0.04, LatticeType::kSquare), block = drop(0.5, 0.35, LatticeType::kSquare);
+  EXPECT_GT(block.restitution, one.restitution);
+  EXPECT_LT(block.restitution, 1.0);
+  EXPECT_LT(block.balance, 0.02);
+  std::printf("restitution 0.5: particle %.3f, 7-row block %.3f\n", one.restitution, block.restitution);
+}
+
+}  // namespace
+}  // namespace embank::solver

@@ -111,6 +111,83 @@ struct MonitorSpec {
   Vec2d position{0.0, 0.0};  ///< [m]; snaps to the nearest soil particle
 };
 
+// ---- [geometry]: embankment sections (docs/geometry.md) ------------------------------------
+
+/// Where the particles come from: the [[bodies]] and [[walls]] rectangles, a parametric
+/// embankment section, or a gmsh file (.geo or .msh) drawn by the user.
+enum class GeometrySource { kRectangles, kSection, kFile };
+
+/// Boundary condition of a lateral side of a section. What the solver supports today:
+///  free:     no wall particles; the side is a free surface.
+///  fixed:    a layer of wall particles (bonded, at least re thick) that does not move.
+///  base:     the same layer, part of the base wall: it moves rigidly with the base.
+///  periodic: both sides periodic (domain.periodic_x, the period is the section's width).
+///  roller:   declared so that its message can say why it is refused: a sliding wall needs
+///            contact without bonds, which the solver does not have yet.
+enum class SideBoundary { kFree, kFixed, kBase, kPeriodic, kRoller };
+
+enum class BermSide { kLeft, kRight, kBoth };
+
+/// A horizontal bench interrupting a slope: the slope rises from the toe to `height`,
+/// runs `width` towards the crest, then rises again at the same gradient.
+struct BermSpec {
+  BermSide side = BermSide::kBoth;
+  double height = 0.0;  ///< above the toe level [m], in (0, section height)
+  double width = 0.0;   ///< [m], > 0
+};
+
+/// One foundation layer, spanning the whole width of the section.
+struct LayerSpec {
+  std::string name;      ///< zone name
+  std::string material;  ///< name of a MaterialSpec
+  double thickness = 0.0;  ///< [m], > 0
+};
+
+/// A parametric embankment section in its own coordinates: x = 0 at the crest centre,
+/// y = 0 at the toe level (the top of the foundation), crest at y = height; the
+/// foundation layers lie below y = 0, first to last from the top down.
+struct SectionSpec {
+  double crest_width = 0.0;   ///< [m], > 0
+  double height = 0.0;        ///< crest above the toe level [m], > 0
+  double slope_left = 0.0;    ///< n of the gradient 1:n (horizontal per vertical); 0: vertical
+  double slope_right = 0.0;   ///< n of the right slope
+  double margin_left = 0.0;   ///< ground beyond the left toe [m] (needs a foundation layer)
+  double margin_right = 0.0;  ///< ground beyond the right toe [m]
+  std::string zone = "embankment";  ///< zone name of the embankment body (berms included)
+  std::string material;       ///< material of the embankment body
+  std::vector<BermSpec> berms;
+  std::vector<LayerSpec> foundation;  ///< top to bottom; may be empty (base at toe level)
+};
+
+/// Material of a zone of an imported file (a physical surface of that name).
+struct ZoneSpec {
+  std::string name;
+  std::string material;
+};
+
+/// The base of a section: a layer of wall particles below the `base` curves.
+struct BaseSpec {
+  std::string material;  ///< "" : each wall particle takes its nearest soil particle's
+  MotionSpec motion;     ///< like [[walls]] motion; fixed by default
+};
+
+struct SideSpec {
+  SideBoundary type = SideBoundary::kFree;
+  std::string material;  ///< wall particles' material; "" : nearest soil particle's
+};
+
+/// The [geometry] table. With source kSection or kFile the soil comes from the section's
+/// zones and its walls from base/left/right (docs/geometry.md); [[bodies]] must then be
+/// empty, [[walls]] may add rigid rectangles, [[monitors]] add points to the section's.
+struct GeometrySpec {
+  GeometrySource source = GeometrySource::kRectangles;
+  SectionSpec section;            ///< source kSection
+  std::filesystem::path file;     ///< source kFile: .geo or .msh (absolute after load)
+  std::vector<ZoneSpec> zones;    ///< source kFile: one per physical surface of the file
+  BaseSpec base;
+  SideSpec left, right;
+};
+
 struct PhysicsSpec {
   Vec2d gravity{0.0, -9.81};  ///< [m/s2]
 };
@@ -163,6 +240,7 @@ struct Scene {
   std::vector<BodySpec> bodies;
   std::vector<WallSpec> walls;
   std::vector<MonitorSpec> monitors;
+  GeometrySpec geometry;
 
   /// Index of a material by name, or -1.
   int material_index(const std::string& name) const;

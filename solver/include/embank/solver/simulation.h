@@ -16,6 +16,7 @@
 
 #include "embank/core/scene.h"
 #include "embank/geometry/particle_lattice.h"
+#include "embank/solver/contact.h"
 #include "embank/solver/material.h"
 #include "embank/solver/mps_elastic.h"
 #include "embank/solver/motion.h"
@@ -34,9 +35,10 @@ struct TimeStepChoice {
   double dt = 0.0;             ///< [s]
   double dt_courant = 0.0;     ///< C l0 / c_P of the stiffest material [s]
   double dt_stability = 0.0;   ///< 0.9 (2/omega_max)(sqrt(1+xi^2) - xi), xi = beta omega_max/2 [s]
+  double dt_contact = 0.0;     ///< stable step of the contact springs (0 without contact) [s]
   double omega_max = 0.0;      ///< highest natural frequency of the lattice operator [rad/s]
   double courant_critical = 0.0;  ///< c_P dt / l0 at 2/omega_max: the operator's stable C
-  std::string limit;           ///< "fixed", "courant" or "stability"
+  std::string limit;           ///< "fixed", "courant", "stability" or "contact"
 };
 
 /// Energy bookkeeping since the start of the current stage [J/m]. The balance
@@ -55,7 +57,8 @@ struct EnergyState {
   double contact_loss = 0.0;   ///< contact dashpots and friction
   double contact_energy = 0.0; ///< energy held in contact springs
   double initial = 0.0;        ///< kinetic + strain + contact at stage start
-  /// |work - (kinetic + strain + contact - initial + losses)| / max(|work|, |strain|, tiny)
+  /// |work - (kinetic + strain + contact - initial + losses)| / max(|work|, |initial|,
+  /// |kinetic|, |strain|)
   double balance_error() const;
 };
 
@@ -88,6 +91,7 @@ struct SnapshotFields {
   std::vector<double> rotation;
   std::vector<double> plastic_strain;  ///< accumulated equivalent plastic strain (with plasticity)
   std::vector<double> cut_bonds;       ///< bonds cut at each particle (with plasticity)
+  std::vector<double> contacts;        ///< contacts in touch at each particle (with contact)
 };
 
 class Simulation {
@@ -131,6 +135,8 @@ class Simulation {
   bool cutting() const { return cutting_enabled_; }
   const PlasticState& plastic_state() const { return plastic_; }
   std::size_t bonds_cut() const { return bonds_cut_; }
+  /// The contact model, or nullptr when the scene runs none.
+  const ContactModel* contact() const { return contact_.get(); }
 
   /// Monitor k at history_time(): displacement (relative to x_ref), centred velocity and
   /// the acceleration (v(n+1/2) - v(n-1/2)) / dt.
@@ -166,7 +172,8 @@ class Simulation {
   PlasticState plastic_;
   bool plastic_enabled_ = false, cutting_enabled_ = false;
   std::size_t bonds_cut_ = 0;
-  double loss_fracture_ = 0.0, plastic_at_stage_ = 0.0;
+  double loss_fracture_ = 0.0, plastic_at_stage_ = 0.0, contact_at_stage_ = 0.0;
+  std::unique_ptr<ContactModel> contact_;
   std::vector<ElasticConstants> elastic_;
   std::vector<WallDriver> walls_;
   std::vector<std::size_t> wall_particles_;

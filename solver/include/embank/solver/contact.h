@@ -1,0 +1,68 @@
+#pragma once
+// DEM contact between particles that are not bonded (never were, or whose bond was cut),
+// after Cundall and Strack (1979): a normal spring k_n with a dashpot c_n set by the
+// coefficient of restitution, a tangential spring k_t with Coulomb friction, between discs
+// of diameter d_c (the contact distance). Walls are particles too, so contact against walls
+// needs nothing extra. Pairs are found on a Verlet list (contact distance + skin), rebuilt
+// when a particle has moved more than half the skin or a bond was cut.
+//
+// Gather style like the bond kernel: each particle sums its own contacts; the tangential
+// spring of a pair is kept on both directed entries and updated by the same odd-symmetric
+// formula, so the two copies stay exact mirrors and forces are exactly antisymmetric.
+
+#include <cstdint>
+#include <vector>
+
+#include "embank/core/scene.h"
+#include "embank/solver/mps_elastic.h"
+#include "embank/solver/neighbors.h"
+#include "embank/solver/particles.h"
+
+namespace embank::solver {
+
+class ContactModel {
+ public:
+  /// `youngs` per material [Pa]; the normal stiffness of a pair is
+  /// k_n = stiffness_factor x the harmonic mean of the two particles' E [N/m per m].
+  ContactModel(const ContactSpec& spec, const std::vector<double>& youngs, double l0,
+               const PeriodicX& periodic, const ParticleSet& ps);
+
+  /// Adds the contact forces at x(n) (dashpot on the rates at n - 1/2) to `force` and
+  /// advances the tangential springs by dt. Call once per step.
+  void compute(const ParticleSet& ps, const MpsElasticOperator& bonds, double dt, std::vector<Vec2>& force);
+
+  /// Forces a rebuild of the pair list at the next compute (after bonds were cut).
+  void invalidate() { stale_ = true; }
+
+  /// Energy in the contact springs now, and dissipated so far (dashpots, friction) [J/m].
+  double spring_energy() const;
+  double dissipated() const;
+  /// Contacts in touch at each particle after the last compute.
+  const std::vector<std::int32_t>& contact_count() const { return count_; }
+  std::size_t rebuilds() const { return rebuilds_; }
+
+  /// The largest stable step of the contact springs with their dashpots:
+  /// 0.9 (2/w)(sqrt(1 + z^2) - z), w = sqrt(k_n / m_eff) of the stiffest, lightest pair.
+  double stable_dt(const ParticleSet& ps) const;
+
+  double contact_distance() const { return dc_; }
+
+ private:
+  void rebuild(const ParticleSet& ps, const MpsElasticOperator& bonds);
+
+  ContactSpec spec_;
+  std::vector<double> youngs_;
+  PeriodicX periodic_;
+  double dc_ = 0.0, skin_ = 0.0, zeta_ = 0.0, mu_ = 0.0;
+  bool stale_ = true;
+  std::size_t rebuilds_ = 0;
+  std::vector<Vec2> x_built_;         ///< positions at the last rebuild
+  std::vector<std::int64_t> offset_;  ///< candidate rows
+  std::vector<std::int32_t> nbr_;
+  std::vector<double> xi_;            ///< tangential spring per directed entry [m]
+  std::vector<double> energy_;        ///< half the spring energy of each particle's contacts
+  std::vector<double> lost_;          ///< half the dissipated energy of each particle's contacts
+  std::vector<std::int32_t> count_;
+};
+
+}  // namespace embank::solver
