@@ -201,6 +201,84 @@ std::vector<Row> run_vertical_cut(bool quick) {
   return rows;
 }
 
+// ---------------------------------------------------------------------------------------
+// seed_collapse: the paper's example (formulation.md, "The paper's example", with our
+// stand-in geometry): a free-standing block 2 m wide and 4 m high on a rigid floor,
+// released at rest under gravity. It must split into clumps that collide without passing
+// through each other, with the energy balance kept.
+
+/// Connected sets of soil particles joined by uncut bonds (validation.md item 9).
+std::vector<std::size_t> clump_sizes(const Simulation& sim) {
+  const auto& ps = sim.particles();
+  const auto& op = sim.elastic();
+  std::vector<std::int64_t> parent(ps.size());
+  for (std::size_t i = 0; i < ps.size(); ++i) parent[i] = static_cast<std::int64_t>(i);
+  auto find = [&](std::int64_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (!ps.is_soil(i)) continue;
+    for (auto q = op.offset()[i]; q < op.offset()[i + 1]; ++q) {
+      const auto j = static_cast<std::size_t>(op.bonds()[static_cast<std::size_t>(q)].j);
+      if (!ps.is_soil(j) || !op.bond_alive(static_cast<std::size_t>(q))) continue;
+      parent[find(static_cast<std::int64_t>(i))] = find(static_cast<std::int64_t>(j));
+    }
+  }
+  std::vector<std::size_t> size(ps.size(), 0);
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.is_soil(i)) ++size[static_cast<std::size_t>(find(static_cast<std::int64_t>(i)))];
+  std::vector<std::size_t> clumps;
+  for (std::size_t s : size)
+    if (s >= 10) clumps.push_back(s);
+  return clumps;
+}
+
+std::vector<Row> run_seed_collapse(bool quick) {
+  std::vector<Row> rows;
+  std::vector<double> resolutions = quick ? std::vector<double>{0.2} : std::vector<double>{0.2, 0.1, 0.05};
+  for (double l0 : resolutions) {
+    Scene s;
+    s.title = "seed collapse";
+    s.lattice.l0 = l0;
+    MaterialSpec m = material("soil", 5e6, 0.35, 1660.0);
+    m.model = "drucker_prager";
+    m.cohesion = 5e3;
+    m.friction_angle = 5.0;
+    s.materials.push_back(m);
+    const double dy = l0 * std::sqrt(3.0) / 2.0;
+    s.domain = {-12.0, 14.0, -4 * dy - 0.5, 6.0};
+    s.bodies.push_back(rectangle_body("block", "soil", 0.0, 2.0, 0.0, 4.0));
+    s.walls.push_back(rectangle_wall("floor", "soil", -11.0, 13.0, -4 * dy, 0.0));
+    s.damping.ratio = 0.01;
+    s.damping.f1 = 2.0;
+    s.damping.f2 = 20.0;
+    s.time.duration = 2.5;
+    const auto t0 = std::chrono::steady_clock::now();
+    Simulation sim(s);
+    sim.begin_stage("dynamic");
+    const double dt = sim.time_step().dt;
+    const auto steps = static_cast<std::int64_t>(s.time.duration / dt);
+    double overlap = 0.0;
+    for (std::int64_t k = 0; k < steps; ++k) {
+      sim.step(false, k + 1 == steps);
+      if (sim.contact()) overlap = std::max(overlap, sim.contact()->max_overlap());
+    }
+    const auto clumps = clump_sizes(sim);
+    const double wall = seconds_since(t0);
+    const double err = sim.energy().balance_error();
+    std::fprintf(stderr, "seed_collapse l0 = %.3g: %zu clumps of >= 10 particles, %zu bonds cut, max overlap %.3f d_c, energy error %.4f\n",
+                 l0, clumps.size(), sim.bonds_cut(), overlap, err);
+    const std::size_t n = sim.particles().size();
+    rows.push_back(make_row("seed_collapse", "splits into 2 or more clumps (1 = yes) (abs)", l0, n, steps, wall,
+                            clumps.size() >= 2 ? 1.0 : 0.0, 1.0, 0.0, true));
+    rows.push_back(make_row("seed_collapse", "largest overlap of unbonded pairs / d_c (abs)", l0, n, steps, wall,
+                            overlap, 0.0, 0.5, true));
+    rows.push_back(make_row("seed_collapse", "energy balance error (abs)", l0, n, steps, wall, err, 0.0, 0.02, true));
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::vector<Case> plastic_cases() {
@@ -210,6 +288,8 @@ std::vector<Case> plastic_cases() {
        run_element},
       {"vertical_cut", "c-only vertical cut: stands at 0.7, collapses at 1.3 times 3.83 c/gamma (validation.md 9b)",
        run_vertical_cut},
+      {"seed_collapse", "the paper's self-weight collapse, 2 m x 4 m block: clumps, overlap, energy (validation.md 9)",
+       run_seed_collapse},
   };
 }
 

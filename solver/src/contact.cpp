@@ -18,6 +18,13 @@ ContactModel::ContactModel(const ContactSpec& spec, const std::vector<double>& y
   energy_.assign(ps.size(), 0.0);
   lost_.assign(ps.size(), 0.0);
   count_.assign(ps.size(), 0);
+  overlap_.assign(ps.size(), 0.0);
+}
+
+double ContactModel::max_overlap() const {
+  double m = 0.0;
+  for (double o : overlap_) m = std::max(m, o);
+  return m / dc_;
 }
 
 void ContactModel::rebuild(const ParticleSet& ps, const MpsElasticOperator& bonds) {
@@ -70,7 +77,7 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec2 f = Vec2::Zero();
-    double en = 0.0, lost = 0.0;
+    double en = 0.0, lost = 0.0, deepest = 0.0;
     std::int32_t touching = 0;
     for (auto k = offset_[i]; k < offset_[i + 1]; ++k) {
       const std::int32_t j = nbr_[static_cast<std::size_t>(k)];
@@ -91,6 +98,7 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
       ++touching;
       const double nx = rx / d, ny = ry / d, tx = -ny, ty = nx;
       const double delta = dc - d;
+      deepest = std::max(deepest, delta);
       const double vx = ps.v[j].x() - ps.v[i].x(), vy = ps.v[j].y() - ps.v[i].y();
       const double vn = vx * nx + vy * ny, vt = vx * tx + vy * ty;
       // Pair constants: harmonic mean of E, effective mass (a wall is infinitely heavy).
@@ -124,6 +132,7 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
     energy_[static_cast<std::size_t>(i)] = en;
     lost_[static_cast<std::size_t>(i)] += lost;
     count_[static_cast<std::size_t>(i)] = touching;
+    overlap_[static_cast<std::size_t>(i)] = deepest;
   }
 }
 

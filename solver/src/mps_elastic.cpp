@@ -12,7 +12,7 @@ constexpr double kDim = 2.0;
 /// The pair quantities shared by every pass: the current pair vector, its unit vector,
 /// and the rotation-free relative displacement u = r - R(theta_ij) r0.
 struct PairKinematics {
-  double rx, ry, ex, ey, ux, uy, rr0x, rr0y;
+  double rx, ry, ex, ey, ux, uy, rr0x, rr0y, inv;
 };
 
 template <bool kPeriodic>
@@ -30,9 +30,9 @@ inline PairKinematics pair_kinematics(const Vec2& xi, const Vec2& xj, double ci,
   k.rr0y = s * b.r0x + c * b.r0y;
   k.ux = k.rx - k.rr0x;
   k.uy = k.ry - k.rr0y;
-  const double inv = 1.0 / std::sqrt(k.rx * k.rx + k.ry * k.ry);
-  k.ex = k.rx * inv;
-  k.ey = k.ry * inv;
+  k.inv = 1.0 / std::sqrt(k.rx * k.rx + k.ry * k.ry);
+  k.ex = k.rx * k.inv;
+  k.ey = k.ry * k.inv;
   return k;
 }
 
@@ -287,26 +287,35 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
         const std::int32_t j = b.j;
         const PairKinematics k =
             pair_kinematics<kPeriodic>(x[i], x[j], hc[i], hs[i], hc[j], hs[j], b, periodic_);
+        // The forces and torques are the exact gradients of strain_energy() (at any
+        // strain, not only to first order), so energy and angular momentum are conserved
+        // by the operator itself. With ue = e.u: d(ue)/dr = g = e + (u - e ue)/|r|,
+        // d(ue)/dtheta_i = -1/2 (e x u), and the pair's torque on i is 1/2 Rr0 x dW/du.
+        const double ue = k.ux * k.ex + k.uy * k.ey;
+        const double upx = k.ux - k.ex * ue, upy = k.uy - k.ey * ue;
+        const double gxv = k.ex + upx * k.inv, gyv = k.ey + upy * k.inv;
+        const double exu = k.ex * k.uy - k.ey * k.ux;  // e x u
         if constexpr (kPlastic) {
-          // Divergence of the plastic stress: -a (d/n0_i sig_i + d/n0_j sig_j) e.
+          // Plastic stress divergence: minus the gradient of V u.S e with
+          // S = d/n0_i sig_i + d/n0_j sig_j: -a [S e + (I - e e) S u / |r|].
           const double dn = d_over_n0_[j];
           const double* sj = &out.plastic_stress[3 * static_cast<std::size_t>(j)];
           const double txx = pxx + dn * sj[0], tyy = pyy + dn * sj[1], txy = pxy + dn * sj[2];
-          const double plx = -b.a * (txx * k.ex + txy * k.ey);
-          const double ply = -b.a * (txy * k.ex + tyy * k.ey);
-          fx += plx;
-          fy += ply;
-          tq += k.rx * ply - k.ry * plx;
+          const double sex = txx * k.ex + txy * k.ey, sey = txy * k.ex + tyy * k.ey;
+          const double sux = txx * k.ux + txy * k.uy, suy = txy * k.ux + tyy * k.uy;
+          const double esu = k.ex * sux + k.ey * suy;
+          fx -= b.a * (sex + (sux - k.ex * esu) * k.inv);
+          fy -= b.a * (sey + (suy - k.ey * esu) * k.inv);
+          tq -= b.a * (k.rr0x * sey - k.rr0y * sex);
         }
-        // Volumetric part (5), along e_ij.
+        // Volumetric part (5): a (P_i + P_j) g; its moment through d(ue)/dtheta.
         const double fv = b.a * (pi + out.pressure[j]);
-        // Deviatoric part (6): b (u + e (e . u)).
-        const double ue = k.ux * k.ex + k.uy * k.ey;
-        const double dx = b.b * (k.ux + k.ex * ue);
-        const double dy = b.b * (k.uy + k.ey * ue);
-        fx += fv * k.ex + dx;
-        fy += fv * k.ey + dy;
-        tq += k.rx * dy - k.ry * dx;  // r x F (only the deviatoric part has a moment)
+        // Deviatoric part (6): b (u + ue g); moment Rr0 x (u + e ue) = r x u + ue (e x u).
+        const double dx = b.b * (k.ux + ue * gxv);
+        const double dy = b.b * (k.uy + ue * gyv);
+        fx += fv * gxv + dx;
+        fy += fv * gyv + dy;
+        tq += fv * exu + b.b * ((k.rx * k.uy - k.ry * k.ux) + ue * exu);
         if constexpr (kDamped) {
           const double wij = 0.5 * (om[i] + om[j]);
           const double udx = beta * (v[j].x() - v[i].x() + wij * k.rr0y);
@@ -323,6 +332,13 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       const double vol = ps.volume[i];
       out.force[i] = Vec2(vol * fx, vol * fy);
       out.torque[i] = 0.5 * vol * tq;
+      if constexpr (kPlastic) {
+        // The plastic stress turns with the particle (it is kept in the particle's frame):
+        // -d/dtheta_i of -V eps_i : R sig R^T is V eps_i : (W sig - sig W), W = [0 -1; 1 0].
+        const double* e = &out.strain[3 * i];
+        const double* sp = &out.plastic_stress[3 * i];
+        out.torque[i] += vol * 2.0 * (sp[2] * (e[1] - e[0]) + (sp[0] - sp[1]) * e[2]);
+      }
       if constexpr (kDamped) {
         out.force_damp[i] = Vec2(vol * gx, vol * gy);
         out.torque_damp[i] = 0.5 * vol * tg;

@@ -258,21 +258,21 @@ TEST_P(DensityModeTest, ForcesAndTorquesBalanceForAnyState) {
   EXPECT_LT(std::abs(mom_d) / scale, 1e-14);
 }
 
-// The force is minus the gradient of strain_energy (small displacements, where the
-// frozen-direction energy is exact to first order), for positions and rotations.
+// The force and the spin torque are minus the gradient of strain_energy, for positions and
+// rotations, at finite strain (random displacements of 3 % of l0 and rotations of 0.03).
 TEST_P(DensityModeTest, ForceIsEnergyGradient) {
   Block b = make_block(LatticeType::kHexagonal, 10, 10);
   MpsElasticOperator op(b.ps, {ElasticConstants{1.2, 0.8}}, b.re, b.n0, PeriodicX{},
                         OperatorForm::kCorrected, GetParam());
   std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-1e-5, 1e-5);
+  std::uniform_real_distribution<double> u(-0.03, 0.03);
   for (std::size_t i = 0; i < b.ps.size(); ++i) {
     b.ps.x[i] = b.ps.x0[i] + Vec2(u(rng), u(rng));
     b.ps.theta[i] = u(rng);
   }
   ForceField f;
   op.compute(b.ps, 0.0, f);
-  const double h = 1e-8;
+  const double h = 1e-6;
   for (std::size_t i : {b.center, std::size_t{0}, b.ps.size() / 3}) {
     for (int c = 0; c < 3; ++c) {
       double& dof = c < 2 ? b.ps.x[i][c] : b.ps.theta[i];
@@ -285,7 +285,7 @@ TEST_P(DensityModeTest, ForceIsEnergyGradient) {
       const double grad = (ep - em) / (2 * h);
       const double force = c < 2 ? f.force[i][c] : f.torque[i];
       const double ref = std::max(1e-12, f.force[i].norm() + std::abs(f.torque[i]));
-      EXPECT_NEAR(-grad, force, 1e-4 * ref) << "particle " << i << " dof " << c;
+      EXPECT_NEAR(-grad, force, 1e-7 * ref) << "particle " << i << " dof " << c;
     }
   }
 }

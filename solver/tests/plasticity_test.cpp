@@ -24,8 +24,9 @@ MaterialParameters never_yields(double e, double nu) {
   return p;
 }
 
-// With a frozen plastic strain the force is still minus the energy gradient, for positions
-// and rotations, and forces and torques still balance (momentum is conserved).
+// With a frozen plastic strain the force and torque are still minus the energy gradient,
+// for positions and rotations at finite strain, and forces and torques balance (momentum
+// is conserved).
 TEST(Plasticity, FrozenPlasticStrainIsConservativeAndBalanced) {
   Block b = make_block(LatticeType::kHexagonal, 12, 10);
   const double e = 3.0, nu = 0.25;
@@ -35,7 +36,7 @@ TEST(Plasticity, FrozenPlasticStrainIsConservativeAndBalanced) {
   PlasticState st;
   st.resize(b.ps.size());
   std::mt19937_64 rng(9);
-  std::uniform_real_distribution<double> u(-1e-5, 1e-5), up(-1e-3, 1e-3);
+  std::uniform_real_distribution<double> u(-0.03, 0.03), up(-1e-2, 1e-2);
   for (auto& v : st.plastic_strain) v = up(rng);
   for (std::size_t i = 0; i < b.ps.size(); ++i) {
     b.ps.x[i] = b.ps.x0[i] + Vec2(u(rng), u(rng));
@@ -53,18 +54,18 @@ TEST(Plasticity, FrozenPlasticStrainIsConservativeAndBalanced) {
   }
   EXPECT_LT(sum.norm() / scale, 1e-13);
   EXPECT_LT(std::abs(mom) / scale, 1e-13);
-  const double h = 1e-8;
+  const double h = 1e-6;
   for (std::size_t i : {b.center, std::size_t{1}, b.ps.size() - 2}) {
-    for (int c = 0; c < 2; ++c) {
-      double& dof = b.ps.x[i][c];
+    for (int c = 0; c < 3; ++c) {
+      double& dof = c < 2 ? b.ps.x[i][c] : b.ps.theta[i];
       const double keep = dof;
       dof = keep + h;
       const double ep = op.strain_energy(b.ps, &st);
       dof = keep - h;
       const double em = op.strain_energy(b.ps, &st);
       dof = keep;
-      const double ref = f.force[i].norm() + 1e-12;
-      EXPECT_NEAR(-(ep - em) / (2 * h), f.force[i][c], 2e-3 * ref) << i << " " << c;
+      const double ref = f.force[i].norm() + std::abs(f.torque[i]) + 1e-12;
+      EXPECT_NEAR(-(ep - em) / (2 * h), c < 2 ? f.force[i][c] : f.torque[i], 1e-7 * ref) << i << " " << c;
     }
   }
 }

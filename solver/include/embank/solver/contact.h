@@ -40,6 +40,8 @@ class ContactModel {
   /// Contacts in touch at each particle after the last compute.
   const std::vector<std::int32_t>& contact_count() const { return count_; }
   std::size_t rebuilds() const { return rebuilds_; }
+  /// Largest overlap (d_c - d) / d_c of a touching pair in the last compute.
+  double max_overlap() const;
 
   /// The largest stable step of the contact springs with their dashpots:
   /// 0.9 (2/w)(sqrt(1 + z^2) - z), w = sqrt(k_n / m_eff) of the stiffest, lightest pair.
@@ -63,6 +65,7 @@ class ContactModel {
   std::vector<double> energy_;        ///< half the spring energy of each particle's contacts
   std::vector<double> lost_;          ///< half the dissipated energy of each particle's contacts
   std::vector<std::int32_t> count_;
+  std::vector<double> overlap_;       ///< largest overlap of each particle's contacts [m]
 };
 
 }  // namespace embank::solver
