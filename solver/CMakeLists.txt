@@ -6,7 +6,8 @@ add_library(embank_solver
   src/simulation.cpp
   src/drucker_prager.cpp
   src/material.cpp
-  src/contact.cpp)
+  src/contact.cpp
+  src/strength_reduction.cpp)
 target_include_directories(embank_solver PUBLIC include)
 target_link_libraries(embank_solver
   PUBLIC embank_core embank_lattice Eigen3::Eigen OpenMP::OpenMP_CXX

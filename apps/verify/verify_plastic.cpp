@@ -6,7 +6,10 @@
 #include <numbers>
 
 #include "embank/solver/drucker_prager.h"
+#include "embank/core/error.h"
+#include "embank/geometry/lattice.h"
 #include "embank/solver/simulation.h"
+#include "embank/solver/strength_reduction.h"
 #include "verify.h"
 #include "verify_util.h"
 
@@ -184,11 +187,12 @@ std::vector<Row> run_vertical_cut(bool quick) {
     for (double ratio : {0.7, 1.3}) {
       const auto t0 = std::chrono::steady_clock::now();
       const CutResult r = vertical_cut(ratio * hc, l0, c, gamma);
-      // Stands: the geostatic stage converges with a small corner displacement; collapses:
-      // it does not converge and the corner has moved by more than 5 % of the height.
+      // Stands: the geostatic stage converges with the corner displaced by under 1 % of the
+      // height; collapses: the corner has moved by more than 5 % of the height (the failed
+      // mass may come to rest on the base, so convergence alone does not decide).
       const double h = ratio * hc;
       const bool stands = r.converged && r.corner_disp < 0.01 * h;
-      const bool collapses = !r.converged && r.corner_disp > 0.05 * h;
+      const bool collapses = r.corner_disp > 0.05 * h;
       const bool outcome = ratio < 1.0 ? stands : collapses;
       std::fprintf(stderr, "vertical_cut: H = %.2f Hc, l0 = %.4g m: %s after %lld steps, corner moved %.3g H\n",
                    ratio, l0, r.converged ? "converged" : "not converged", static_cast<long long>(r.steps),
@@ -279,6 +283,114 @@ std::vector<Row> run_seed_collapse(bool quick) {
   return rows;
 }
 
+// ---------------------------------------------------------------------------------------
+// srm: Griffiths and Lane (1999) example 1 by strength reduction (validation.md item 7).
+// Slope H = 10 m, face 2:1, crest 12 m, base at toe level, no foundation: soil polygon
+// (0,0) (32,0) (12,10) (0,10); a fixed base wall below y = 0 and a fixed wall behind x = 0
+// (Griffiths and Lane use rollers there; the slip circle passes the toe and exits on the
+// crest well in front of it).
+
+bool inside_polygon(const std::vector<Vec2>& poly, double x, double y) {
+  bool in = false;
+  for (std::size_t a = 0, b = poly.size() - 1; a < poly.size(); b = a++) {
+    const Vec2& p = poly[a];
+    const Vec2& q = poly[b];
+    if ((p.y() > y) != (q.y() > y) && x < (q.x() - p.x()) * (y - p.y()) / (q.y() - p.y()) + p.x()) in = !in;
+  }
+  return in;
+}
+
+geometry::ParticleLattice slope_lattice(double l0, double height, double crest, double run) {
+  const auto type = LatticeType::kHexagonal;
+  const double dy = geometry::row_spacing(type, l0);
+  const std::vector<Vec2> poly = {Vec2(0, 0), Vec2(crest + run, 0), Vec2(crest, height), Vec2(0, height)};
+  struct Site {
+    geometry::LatticeSite s;
+    std::int32_t kind, zone, wall;
+  };
+  std::vector<Site> sites;
+  const double x_lo = -4 * l0, x_hi = crest + run + 4 * l0;
+  for (const auto& st : geometry::sites_in_rectangle(type, l0, x_lo, x_hi, -4 * dy, height + l0)) {
+    if (st.y < 0.0) {
+      sites.push_back({st, 1, 1, 0});  // base
+    } else if (st.x < 0.0) {
+      if (st.y < height) sites.push_back({st, 1, 2, 1});  // back wall
+    } else if (inside_polygon(poly, st.x, st.y)) {
+      sites.push_back({st, 0, 0, -1});
+    }
+  }
+  std::sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) {
+    return a.s.j != b.s.j ? a.s.j < b.s.j : a.s.i < b.s.i;
+  });
+  geometry::ParticleLattice lat;
+  lat.type = type;
+  lat.l0 = l0;
+  lat.site_area = geometry::site_area(type, l0);
+  lat.zone_names = {"slope", "base", "back"};
+  for (const auto& s : sites) {
+    lat.position.push_back({s.s.x, s.s.y});
+    lat.kind.push_back(s.kind);
+    lat.material.push_back(0);
+    lat.zone.push_back(s.zone);
+    lat.wall.push_back(s.wall);
+  }
+  return lat;
+}
+
+std::vector<Row> run_srm(bool quick) {
+  std::vector<Row> rows;
+  const double height = 10.0, crest = 12.0, run = 20.0;
+  std::vector<double> resolutions = quick ? std::vector<double>{1.0} : std::vector<double>{1.0, 0.7, 0.5};
+  for (double l0 : resolutions) {
+    Scene s;
+    s.title = "Griffiths and Lane 1999 example 1";
+    s.lattice.l0 = l0;
+    MaterialSpec m = material("soil", 1e8, 0.3, 2e4 / 9.81);
+    m.model = "drucker_prager";
+    m.cohesion = 1e4;
+    m.friction_angle = 20.0;
+    m.dilatancy_angle = 0.0;
+    m.cutting = false;  // the reference is a continuum (FE) analysis
+    s.materials.push_back(m);
+    s.domain = {-10.0, crest + run + 10.0, -10.0, 2 * height};
+    // Placeholders the lattice fills: one body, two walls (material "soil").
+    s.bodies.push_back(rectangle_body("slope", "soil", 0.0, crest + run, 0.0, height));
+    s.walls.push_back(rectangle_wall("base", "soil", -1.0, crest + run + 1.0, -1.0, 0.0));
+    s.walls.push_back(rectangle_wall("back", "soil", -1.0, 0.0, 0.0, height));
+    s.geostatic.force_tolerance = 1e-4;
+    s.geostatic.kinetic_tolerance = 1e-9;
+    s.time.duration = 0.0;
+    solver::StrengthReductionOptions opt;
+    opt.srf_low = 1.0;
+    opt.srf_high = 4.0;
+    opt.resolution = 0.01;
+    opt.max_steps = static_cast<int>(30000.0 / l0);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto lattice = slope_lattice(l0, height, crest, run);
+    double fos = 0.0;
+    std::size_t particles = lattice.size();
+    std::int64_t steps = 0;
+    try {
+      const auto res = solver::strength_reduction(s, lattice, opt);
+      std::fprintf(stderr, "srm l0 = %.3g: FOS %.3f (stable %.3f, failed %.3f), %zu runs\n", l0, res.fos,
+                   res.srf_stable, res.srf_failed, res.runs.size());
+      fos = res.fos;
+      steps = res.total_steps;
+    } catch (const InputError& e) {
+      // No failure within the bracket: report its upper end as a lower bound of the FOS.
+      std::fprintf(stderr, "srm l0 = %.3g: %s\n", l0, e.what());
+      fos = opt.srf_high;
+    } catch (const RunError& e) {
+      // A run went unstable: no factor of safety (the row fails with value 0).
+      std::fprintf(stderr, "srm l0 = %.3g: %s\n", l0, e.what());
+      fos = 0.0;
+    }
+    rows.push_back(make_row("srm", "factor of safety, non-convergence criterion, vs 1.4 (rel)", l0, particles, steps,
+                            seconds_since(t0), fos, 1.4, 0.05));
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::vector<Case> plastic_cases() {
@@ -288,6 +400,8 @@ std::vector<Case> plastic_cases() {
        run_element},
       {"vertical_cut", "c-only vertical cut: stands at 0.7, collapses at 1.3 times 3.83 c/gamma (validation.md 9b)",
        run_vertical_cut},
+      {"srm", "Griffiths and Lane 1999 example 1 slope by strength reduction, FOS about 1.4 (validation.md 7)",
+       run_srm},
       {"seed_collapse", "the paper's self-weight collapse, 2 m x 4 m block: clumps, overlap, energy (validation.md 9)",
        run_seed_collapse},
   };

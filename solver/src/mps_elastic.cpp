@@ -84,7 +84,10 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
         const std::int32_t j = rows.index[static_cast<std::size_t>(q)];
         s += mps_weight(std::hypot(periodic.wrap(ps.x0[j].x() - ps.x0[i].x()), ps.x0[j].y() - ps.x0[i].y()), re);
       }
-      n0_i_[i] = s > 0.0 ? s : n0;
+      // At most a factor 2 over the interior normalisation (a flat free surface): a
+      // particle in a sharp corner or nearly isolated (a slope toe, a fragment) would
+      // otherwise get its few bonds amplified beyond the stable time step.
+      n0_i_[i] = std::max(s, 0.5 * n0);
     }
   }
   d_over_n0_.resize(n);
@@ -264,6 +267,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
           batch.plastic_stress = out.plastic_stress.data();
           model->update(batch, *plastic->state);
         }
+
       }
     }
 
@@ -455,6 +459,7 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
     const double eps_sig = strain[3 * i] * sxx + strain[3 * i + 1] * syy + 2 * strain[3 * i + 2] * sxy;
     const double p_sig = p[0] * sxx + p[1] * syy + 2 * p[2] * sxy + p[3] * szz;
     e[i] += ps.volume[i] * (-eps_sig + 0.5 * p_sig);
+
   }
 }
 

@@ -16,6 +16,7 @@ namespace {
 
 constexpr std::size_t kBlock = 1024;  ///< reduction block: fixed, so sums do not depend on threads
 
+
 /// Highest natural frequency of the lattice operator for one material, by power iteration
 /// of M^-1 K (translations and spins) on a free patch: the highest mode is a
 /// particle-scale mode of the interior, so a small patch gives it.
@@ -105,6 +106,7 @@ Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& latt
   const double n0 = geometry::interior_number_density(scene_.lattice.type, scene_.lattice.l0, re);
   op_ = std::make_unique<MpsElasticOperator>(ps_, elastic_, re, n0, periodic_,
                                              OperatorForm::kCorrected, scene_.lattice.n0);
+
   for (const auto& w : scene_.walls) walls_.emplace_back(w.motion);
   // Damping reference: the named wall, else the only moving wall.
   if (!scene_.damping.reference_wall.empty()) {

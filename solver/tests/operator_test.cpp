@@ -114,7 +114,9 @@ TEST_P(PatchTest, AffineStrainIsExact) {
     EXPECT_NEAR(stress[4 * i + 0], mat.lambda * tr + 2 * mat.mu * strain[3 * i], 1e-14);
     EXPECT_NEAR(stress[4 * i + 3], mat.lambda * tr, 1e-14);
     EXPECT_NEAR(f.force[i].norm(), 0.0, 1e-13);
-    EXPECT_NEAR(f.torque[i], 0.0, 1e-13);
+    // The exact energy gradient has a moment of second order in the strain (here about
+    // 2e-7 mu strain l0 V); at infinitesimal strain it vanishes (next test).
+    EXPECT_NEAR(f.torque[i], 0.0, mat.mu * 1e-6 * b.ps.volume[i]);
   }
   EXPECT_GT(checked, 20);
 }
@@ -130,7 +132,10 @@ TEST_P(PatchTest, AffineStrainToRoundOffAtSmallAmplitude) {
   }
   std::vector<double> strain, stress;
   op.strain_stress(b.ps, strain, stress);
+  ForceField f;
+  op.compute(b.ps, 0.0, f);
   const std::size_t c = b.center;
+  EXPECT_NEAR(f.torque[c] / (s * b.ps.volume[c]), 0.0, 1e-6);
   EXPECT_NEAR(strain[3 * c + 0] / s, 1.0, 1e-6);
   EXPECT_NEAR(strain[3 * c + 1] / s, -2.0, 1e-6);
   EXPECT_NEAR(strain[3 * c + 2] / s, 0.5, 1e-6);

@@ -98,6 +98,7 @@ class MpsElasticOperator {
 
   /// Particle strain eps_i = d/n0_i sum_j w_ij eps_ij (3 per particle: xx, yy, xy) and the
   /// stress D : eps_i (4 per particle: xx, yy, xy, zz), plane strain, tension positive.
+  /// With a plastic state the stress is D : (eps_i - eps^p_i), the one the return map produced.
   void strain_stress(const ParticleSet& ps, std::vector<double>& strain,
                      std::vector<double>& stress, const PlasticState* plastic = nullptr) const;
 
