@@ -3,13 +3,13 @@ target_include_directories(embank_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(embank_verify PUBLIC embank_solver nlohmann_json::nlohmann_json
   PRIVATE embank_warnings embank_tuning)
 
-add_library(embank_run run_driver.cpp)
+add_library(embank_run run_driver.cpp srm_command.cpp)
 target_include_directories(embank_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(embank_run PUBLIC embank_solver embank_postproc nlohmann_json::nlohmann_json
+target_link_libraries(embank_run PUBLIC embank_solver embank_postproc embank_geometry nlohmann_json::nlohmann_json
   PRIVATE embank_warnings)
 
 # CLI11 is slow to compile: it is included in this one translation unit only.
 add_executable(embank embank.cpp)
-target_link_libraries(embank PRIVATE embank_run embank_verify CLI11::CLI11 OpenMP::OpenMP_CXX embank_warnings)
+target_link_libraries(embank PRIVATE embank_run embank_verify embank_seismic CLI11::CLI11 OpenMP::OpenMP_CXX embank_warnings)
 target_compile_definitions(embank PRIVATE EMBANK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   EMBANK_BUILD_DIR="${CMAKE_BINARY_DIR}")

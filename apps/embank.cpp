@@ -12,6 +12,9 @@
 #include "embank/core/error.h"
 #include "embank/core/scene.h"
 #include "embank/core/version.h"
+#include "embank/seismic/record_commands.h"
+#include "embank/seismic/screening_commands.h"
+#include "srm_command.h"
 #include "run_driver.h"
 #include "verify/verify_driver.h"
 
@@ -78,6 +81,80 @@ int main(int argc, char** argv) {
   bool no_cache = false;
   verify->add_flag("--no-cache", no_cache, "Recompute even if a cached result exists");
 
+  // embank record info|spectrum|process|synth
+  auto* record = app.add_subcommand("record", "Ground-motion records: read, characterise, process, synthesise");
+  record->require_subcommand(1);
+  auto add_input = [](CLI::App* c, embank::seismic::RecordInput& in) {
+    c->add_option("file", in.file, "Record file (PEER AT2, K-NET, COSMOS V2, USGS SMC, text, CSV)")->required();
+    c->add_option("--format", in.format, "Format instead of sniffing it");
+    c->add_option("--unit", in.unit, "Acceleration unit of a plain file: g, gal or m/s2");
+    c->add_option("--dt", in.dt, "Sample interval [s] of a one-value-per-line file");
+    c->add_option("--component", in.component, "Component of a multi-component file");
+  };
+  embank::seismic::RecordInfoOptions info_opt;
+  auto* rinfo = record->add_subcommand("info", "Format, units and intensity measures");
+  add_input(rinfo, info_opt.input);
+  rinfo->add_flag("--json", json, "One JSON object");
+  embank::seismic::RecordSpectrumOptions spec_opt;
+  std::string periods, freqs;
+  auto* rspec = record->add_subcommand("spectrum", "Response spectrum (Nigam-Jennings)");
+  add_input(rspec, spec_opt.input);
+  rspec->add_option("--damping", spec_opt.damping, "Damping ratio")->capture_default_str();
+  rspec->add_option("--periods", periods, "Comma-separated periods [s]");
+  rspec->add_option("--freqs", freqs, "Comma-separated frequencies [Hz]");
+  rspec->add_flag("--json", json, "One JSON object");
+  embank::seismic::RecordProcessOptions proc_opt;
+  auto* rproc = record->add_subcommand("process", "Apply processing steps and write the record");
+  add_input(rproc, proc_opt.input);
+  rproc->add_option("steps", proc_opt.steps, "Steps, e.g. baseline:2 bandpass:0.1:25:4 scale-pga:0.3");
+  rproc->add_option("-o,--output", proc_opt.output, "Output file")->required();
+  rproc->add_flag("--json", json, "One JSON object");
+  embank::seismic::RecordSynthOptions synth_opt;
+  auto* rsynth = record->add_subcommand("synth", "Stochastic synthetic accelerogram (Kanai-Tajimi), seeded");
+  rsynth->add_option("--duration", synth_opt.duration, "Length [s]")->capture_default_str();
+  rsynth->add_option("--pga", synth_opt.pga, "Target PGA [g]")->capture_default_str();
+  rsynth->add_option("--dt", synth_opt.dt, "Sample interval [s]")->capture_default_str();
+  rsynth->add_option("--seed", synth_opt.seed, "Random seed")->capture_default_str();
+  rsynth->add_option("--wg", synth_opt.wg, "Kanai-Tajimi ground frequency [rad/s]")->capture_default_str();
+  rsynth->add_option("--zg", synth_opt.zg, "Kanai-Tajimi ground damping ratio")->capture_default_str();
+  rsynth->add_option("--wf", synth_opt.wf, "Clough-Penzien frequency [rad/s], 0 = off")->capture_default_str();
+  rsynth->add_option("--zf", synth_opt.zf, "Clough-Penzien damping ratio")->capture_default_str();
+  rsynth->add_option("-o,--output", synth_opt.output, "Output file")->required();
+  rsynth->add_flag("--json", json, "One JSON object");
+
+  // embank newmark
+  auto* newmark = app.add_subcommand("newmark", "Sliding-block screening (SLAMMER v1.1 conventions)");
+  embank::seismic::NewmarkCommandOptions nm;
+  std::string nm_file, batch;
+  bool empirical = false;
+  double magnitude = 0.0, ts = 0.0;
+  double scale_pga = 0.0, height = 0.0, vs_slope = 0.0, vs_base = 0.0, damping = 0.0, ref_strain = 0.0;
+  newmark->add_option("file", nm_file, "Record file");
+  newmark->add_option("--ky", nm.ky_g, "Yield acceleration [g]");
+  newmark->add_option("--scale-pga", scale_pga, "Scale the record to this PGA [g]");
+  newmark->add_option("--method", nm.method, "rigid, decoupled or coupled")->capture_default_str();
+  newmark->add_option("--height", height, "Slope height [m] (flexible methods)");
+  newmark->add_option("--vs-slope", vs_slope, "Shear-wave speed of the slope [m/s]");
+  newmark->add_option("--vs-base", vs_base, "Shear-wave speed of the base [m/s]");
+  newmark->add_option("--damping", damping, "Damping ratio added to the radiation damping");
+  newmark->add_flag("--eql", nm.eql, "Equivalent linear");
+  newmark->add_option("--ref-strain", ref_strain, "Reference shear strain (ratio) for --eql");
+  newmark->add_flag("--empirical", empirical, "Empirical displacement models instead");
+  newmark->add_option("--magnitude", magnitude, "Moment magnitude (empirical)");
+  newmark->add_option("--ts", ts, "Fundamental period of the slope [s] (empirical BT07)");
+  newmark->add_option("--batch", batch, "CSV of analyses, one per row");
+  newmark->add_flag("--json", json, "One JSON object");
+
+  // embank srm
+  auto* srm = app.add_subcommand("srm", "Factor of safety by strength reduction");
+  embank::app::SrmOptions srm_opt;
+  srm->add_option("scene", srm_opt.scene, "Scene file")->required();
+  srm->add_option("-o,--output", srm_opt.out_dir, "Output folder")->capture_default_str();
+  srm->add_option("--srf-low", srm_opt.srf_low, "A stable reduction factor")->capture_default_str();
+  srm->add_option("--srf-high", srm_opt.srf_high, "A failing reduction factor")->capture_default_str();
+  srm->add_option("--material", srm_opt.materials, "Material to reduce (default: every drucker_prager one)");
+  srm->add_flag("--json", json, "One JSON object");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -119,6 +196,39 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    auto print = [&](const nlohmann::json& j) {
+      std::cout << (json ? j.dump() : j.dump(2)) << std::endl;
+      return 0;
+    };
+    if (*rinfo) return print(embank::seismic::record_info(info_opt));
+    if (*rspec) {
+      if (!periods.empty()) spec_opt.periods = embank::seismic::parse_number_list(periods, "--periods");
+      if (!freqs.empty()) spec_opt.freqs = embank::seismic::parse_number_list(freqs, "--freqs");
+      return print(embank::seismic::record_spectrum(spec_opt));
+    }
+    if (*rproc) return print(embank::seismic::record_process(proc_opt));
+    if (*rsynth) return print(embank::seismic::record_synth(synth_opt));
+    if (*newmark) {
+      if (!batch.empty()) return print(embank::seismic::newmark_batch_command(batch));
+      if (nm_file.empty()) throw embank::InputError("", 0, "newmark", "name a record FILE or --batch CASES.csv");
+      if (empirical) {
+        embank::seismic::NewmarkEmpiricalOptions e;
+        e.file = nm_file;
+        e.ky_g = nm.ky_g;
+        if (newmark->count("--magnitude")) e.magnitude = magnitude;
+        if (newmark->count("--ts")) e.ts_s = ts;
+        return print(embank::seismic::newmark_empirical_command(e));
+      }
+      nm.file = nm_file;
+      if (newmark->count("--scale-pga")) nm.scale_pga_g = scale_pga;
+      if (newmark->count("--height")) nm.height_m = height;
+      if (newmark->count("--vs-slope")) nm.vs_slope_mps = vs_slope;
+      if (newmark->count("--vs-base")) nm.vs_base_mps = vs_base;
+      if (newmark->count("--damping")) nm.damping = damping;
+      if (newmark->count("--ref-strain")) nm.ref_strain = ref_strain;
+      return print(embank::seismic::newmark_command(nm));
+    }
+    if (*srm) return print(embank::app::run_srm(srm_opt));
     if (*verify) {
       if (!vopt.all && vopt.cases.empty()) {
         throw embank::InputError("", 0, "verify", "name one or more cases, or --all");

@@ -8,6 +8,7 @@
 
 #include "embank/core/error.h"
 #include "embank/core/version.h"
+#include "embank/geometry/build.h"
 #include "embank/postproc/results_writer.h"
 #include "embank/solver/simulation.h"
 
@@ -117,14 +118,15 @@ class RunObserver : public solver::Observer {
   double last_energy_error_ = 0.0;
 };
 
-postproc::RunHeader make_header(const Scene& scene, const solver::Simulation& sim) {
+postproc::RunHeader make_header(const Scene& scene, const solver::Simulation& sim,
+                               const std::vector<std::string>& zone_names) {
   postproc::RunHeader h;
   h.code_version = git_describe();
   h.scene_toml = scene_to_toml(scene);
   h.scene_json = scene_to_json(scene).dump(2);
   for (const auto& m : scene.materials) h.material_names.push_back(m.name);
-  for (const auto& b : scene.bodies) h.zone_names.push_back(b.name);
-  for (const auto& w : scene.walls) h.zone_names.push_back(w.name);
+  (void)scene;
+  h.zone_names = zone_names;
   const auto& ps = sim.particles();
   for (std::size_t i = 0; i < ps.size(); ++i) {
     h.kind.push_back(static_cast<std::int32_t>(ps.kind[i]));
@@ -143,7 +145,10 @@ postproc::RunHeader make_header(const Scene& scene, const solver::Simulation& si
 nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   const auto t0 = Clock::now();
   std::filesystem::create_directories(opt.out_dir);
-  solver::Simulation sim(scene);
+  // The geometry module turns the scene's rectangles or section into particles (and adds a
+  // section's walls and named monitors to the scene the solver runs).
+  const geometry::BuiltScene built = geometry::build_scene(scene);
+  solver::Simulation sim(built.scene, built.lattice);
   const auto& dt = sim.time_step();
   std::fprintf(stderr,
                "embank run: %zu particles (%zu soil), %zu bonds; dt = %.4g s (%s limit; courant %.4g s, "
@@ -161,7 +166,7 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
                  m.snap_distance);
   }
   const auto h5 = opt.out_dir / "results.h5";
-  postproc::ResultsWriter writer(h5, make_header(scene, sim));
+  postproc::ResultsWriter writer(h5, make_header(scene, sim, built.lattice.zone_names));
   RunObserver obs(writer, sim, opt.progress);
   // The lattice before gravity; without a geostatic stage the dynamic stage's first
   // snapshot is that state already.

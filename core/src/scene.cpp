@@ -75,6 +75,25 @@ constexpr std::array<Named<MotionQuantity>, 3> kMotionQuantities{{
     {MotionQuantity::kVelocity, "velocity"},
     {MotionQuantity::kDisplacement, "displacement"},
 }};
+constexpr std::array<Named<GeometrySource>, 3> kGeometrySources{{
+    {GeometrySource::kRectangles, "rectangles"},
+    {GeometrySource::kSection, "section"},
+    {GeometrySource::kFile, "file"},
+}};
+constexpr std::array<Named<SideBoundary>, 5> kSideBoundaries{{
+    {SideBoundary::kFree, "free"},
+    {SideBoundary::kFixed, "fixed"},
+    {SideBoundary::kBase, "base"},
+    {SideBoundary::kPeriodic, "periodic"},
+    {SideBoundary::kRoller, "roller"},
+}};
+constexpr std::array<Named<BermSide>, 3> kBermSides{{
+    {BermSide::kBoth, "both"},
+    {BermSide::kLeft, "left"},
+    {BermSide::kRight, "right"},
+}};
+/// Zone names the section's walls take (docs/geometry.md); soil zones may not use them.
+constexpr std::array<const char*, 3> kWallZoneNames{"base", "left", "right"};
 
 template <typename E, std::size_t N>
 std::vector<std::string> names_of(const std::array<Named<E>, N>& table) {
@@ -226,7 +245,8 @@ const Section& scene_schema() {
   static const Section kBody{
       .doc =
           "Rectangles of soil filled with lattice sites, half-open [x_min, x_max) x "
-          "[y_min, y_max). At least one.",
+          "[y_min, y_max). At least one, unless [geometry] gives a section or a file (then "
+          "none).",
       .entries = {
           text("name", kRequired, "name of the body").set_unique(),
           text("material", kRequired, "material of the body").set_reference("materials"),
@@ -309,6 +329,110 @@ const Section& scene_schema() {
           real("x", kRequired, {}, "m", "x coordinate"),
           real("y", kRequired, {}, "m", "y coordinate"),
       }};
+  // [geometry]: a section instead of rectangles (docs/geometry.md). The cross checks that
+  // need more than one key are in check_geometry().
+  static const Section kBerm{
+      .doc = "Horizontal benches interrupting a slope of the section.",
+      .entries = {
+          choice("side", "both", names_of(kBermSides), "slope(s) the berm is on"),
+          real("height", kRequired, gt(0), "m",
+               "height of the bench above the toe level; below the crest"),
+          real("width", kRequired, gt(0), "m", "horizontal width of the bench"),
+      }};
+  static const Section kLayer{
+      .doc =
+          "Foundation layers under the embankment, spanning the whole section, from the top "
+          "down. None: the base is at the toe level.",
+      .entries = {
+          text("name", kRequired, "zone name of the layer").set_unique(),
+          text("material", kRequired, "material of the layer").set_reference("materials"),
+          real("thickness", kRequired, gt(0), "m", "thickness of the layer"),
+      }};
+  static const Section kSection{
+      .doc =
+          "Parametric embankment section. Coordinates: x = 0 at the crest centre, y = 0 at the "
+          "toe level, crest at y = height, foundation below y = 0.",
+      .entries = {
+          real("crest_width", kRequired, gt(0), "m", "width of the crest"),
+          real("height", kRequired, gt(0), "m", "height of the crest above the toe level"),
+          real("slope_left", kRequired, ge(0), "-",
+               "left slope gradient 1:n as n (horizontal per vertical); 0: vertical face"),
+          real("slope_right", kRequired, ge(0), "-", "right slope gradient 1:n as n"),
+          real("margin_left", 0.0, ge(0), "m",
+               "ground beyond the left toe (needs a foundation layer)"),
+          real("margin_right", 0.0, ge(0), "m",
+               "ground beyond the right toe (needs a foundation layer)"),
+          text("zone", "embankment", "zone name of the embankment body, berms included"),
+          text("material", kRequired, "material of the embankment body").set_reference("materials"),
+          tables("berms", kBerm, 0, "benches on the slopes"),
+          tables("foundation", kLayer, 0, "foundation layers, top to bottom"),
+      }};
+  static const Section kZone{
+      .doc =
+          "Material of each zone of the imported file: one entry per physical surface, named "
+          "as in the file. Their order is the zone order of the results.",
+      .entries = {
+          text("name", kRequired, "name of a physical surface of the file").set_unique(),
+          text("material", kRequired, "material of the zone").set_reference("materials"),
+      }};
+  static const Section kBase{
+      .doc =
+          "The base: a layer of wall particles at least re thick outside the `base` curves, "
+          "bonded to the soil, moving rigidly.",
+      .entries = {
+          text("material", "",
+               "material of the wall particles' bonds; empty: each wall particle takes the "
+               "material of the zone across the boundary segment it was built from")
+              .set_reference("materials"),
+          schema::table("motion", kMotion, "prescribed motion of the base; absent: fixed"),
+      }};
+  static const Section kSide{
+      .doc =
+          "A lateral side of the section (the `left` or `right` curves). free: no wall; fixed: "
+          "a wall layer that does not move; base: a wall layer that moves with the base; "
+          "periodic: both sides periodic, needs domain.periodic_x and the domain's x extent "
+          "equal to the section's; roller: not supported yet (needs sliding contact), an error.",
+      .entries = {
+          choice("type", "free", names_of(kSideBoundaries), "boundary condition of the side"),
+          text("material", "",
+               "material of the side wall's bonds; empty: each wall particle takes the "
+               "material of the zone across the boundary segment it was built from")
+              .set_reference("materials"),
+      }};
+  static const Section kGeometry{
+      .doc =
+          "Where the particles come from: the [[bodies]]/[[walls]] rectangles (default), a "
+          "parametric embankment section, or the user's gmsh file. With a section or a file, "
+          "[[bodies]] must be empty; [[walls]] add rigid rectangles and [[monitors]] add "
+          "points to the section's named points. See docs/geometry.md.",
+      .entries = {
+          choice("source", "rectangles", names_of(kGeometrySources),
+                 "rectangles: [[bodies]] and [[walls]]; section: [geometry.section]; file: a "
+                 ".geo or .msh file"),
+          schema::table("section", kSection, "the parametric section"),
+          text("file", kRequired,
+               ".geo or .msh (gmsh 4) file whose physical surfaces are the zones and whose "
+               "physical curves (base, left, right, surface) and points name boundaries and "
+               "monitors; relative to the scene file's folder"),
+          tables("zones", kZone, 0, "material of each zone of the file (at least one)"),
+          schema::table("base", kBase, "the base wall"),
+          schema::table("left", kSide, "the left side"),
+          schema::table("right", kSide, "the right side"),
+      },
+      .discriminator = "source",
+      .variants = {
+          {.value = "rectangles", .doc = "the [[bodies]] and [[walls]] rectangles", .keys = {}},
+          {.value = "section",
+           .doc = "the parametric section of [geometry.section]",
+           .keys = {{.key = "section"}, {.key = "base"}, {.key = "left"}, {.key = "right"}}},
+          {.value = "file",
+           .doc = "the zones, curves and points of a gmsh file",
+           .keys = {{.key = "file"},
+                    {.key = "zones"},
+                    {.key = "base"},
+                    {.key = "left"},
+                    {.key = "right"}}},
+      }};
   static const Section kRoot{
       .doc = "Keys outside any table.",
       .entries = {
@@ -323,9 +447,11 @@ const Section& scene_schema() {
           schema::table("output", kOutput, "results sampling"),
           table("contact", kContact, "DEM contact"),
           tables("materials", kMaterial, 1, "materials"),
-          tables("bodies", kBody, 1, "soil bodies"),
+          tables("bodies", kBody, 0,
+                 "soil bodies; at least one unless [geometry] gives a section or a file"),
           tables("walls", kWall, 0, "rigid moving walls"),
           tables("monitors", kMonitor, 0, "history points"),
+          schema::table("geometry", kGeometry, "embankment section or gmsh file"),
       }};
   return kRoot;
 }
@@ -341,6 +467,7 @@ std::string format_number(double v) {
 }
 
 std::string wall_motion_path(std::size_t i) { return "walls[" + std::to_string(i) + "].motion"; }
+constexpr const char* kBaseMotionPath = "geometry.base.motion";
 
 // ---- Scene <-> tree -------------------------------------------------------------------------
 
@@ -391,6 +518,90 @@ MotionSpec motion_from_tree(const json& j) {
   get_if_present(j, "duration", m.duration);
   if (j.contains("file")) m.file = j.at("file").get<std::string>();
   return m;
+}
+
+SideSpec side_from_tree(const json& j) {
+  SideSpec side;
+  side.type = value_of(j.at("type").get<std::string>(), kSideBoundaries);
+  side.material = j.at("material").get<std::string>();
+  return side;
+}
+
+/// The keys a variant excludes are absent from `j`; their members keep their defaults.
+GeometrySpec geometry_from_tree(const json& j) {
+  GeometrySpec g;
+  g.source = value_of(j.at("source").get<std::string>(), kGeometrySources);
+  if (j.contains("section")) {
+    const json& t = j.at("section");
+    SectionSpec& sec = g.section;
+    sec.crest_width = t.at("crest_width").get<double>();
+    sec.height = t.at("height").get<double>();
+    sec.slope_left = t.at("slope_left").get<double>();
+    sec.slope_right = t.at("slope_right").get<double>();
+    sec.margin_left = t.at("margin_left").get<double>();
+    sec.margin_right = t.at("margin_right").get<double>();
+    sec.zone = t.at("zone").get<std::string>();
+    sec.material = t.at("material").get<std::string>();
+    for (const json& b : t.at("berms")) {
+      sec.berms.push_back({value_of(b.at("side").get<std::string>(), kBermSides),
+                           b.at("height").get<double>(), b.at("width").get<double>()});
+    }
+    for (const json& l : t.at("foundation")) {
+      sec.foundation.push_back({l.at("name").get<std::string>(),
+                                l.at("material").get<std::string>(),
+                                l.at("thickness").get<double>()});
+    }
+  }
+  if (j.contains("file")) g.file = j.at("file").get<std::string>();
+  if (j.contains("zones")) {
+    for (const json& z : j.at("zones")) {
+      g.zones.push_back({z.at("name").get<std::string>(), z.at("material").get<std::string>()});
+    }
+  }
+  if (j.contains("base")) {
+    g.base.material = j.at("base").at("material").get<std::string>();
+    g.base.motion = motion_from_tree(j.at("base").at("motion"));
+  }
+  if (j.contains("left")) g.left = side_from_tree(j.at("left"));
+  if (j.contains("right")) g.right = side_from_tree(j.at("right"));
+  return g;
+}
+
+json side_to_json(const SideSpec& side) {
+  return {{"type", name_of(side.type, kSideBoundaries)}, {"material", side.material}};
+}
+
+/// Only the keys of the source's variant: the others would be errors when read back.
+json geometry_to_json(const GeometrySpec& g) {
+  json j = {{"source", name_of(g.source, kGeometrySources)}};
+  if (g.source == GeometrySource::kRectangles) return j;
+  if (g.source == GeometrySource::kSection) {
+    const SectionSpec& sec = g.section;
+    json berms = json::array();
+    for (const BermSpec& b : sec.berms) {
+      berms.push_back(
+          {{"side", name_of(b.side, kBermSides)}, {"height", b.height}, {"width", b.width}});
+    }
+    json layers = json::array();
+    for (const LayerSpec& l : sec.foundation) {
+      layers.push_back({{"name", l.name}, {"material", l.material}, {"thickness", l.thickness}});
+    }
+    j["section"] = {{"crest_width", sec.crest_width},   {"height", sec.height},
+                    {"slope_left", sec.slope_left},     {"slope_right", sec.slope_right},
+                    {"margin_left", sec.margin_left},   {"margin_right", sec.margin_right},
+                    {"zone", sec.zone},                 {"material", sec.material},
+                    {"berms", std::move(berms)},        {"foundation", std::move(layers)}};
+  } else {
+    j["file"] = g.file.string();
+    j["zones"] = json::array();
+    for (const ZoneSpec& z : g.zones) {
+      j["zones"].push_back({{"name", z.name}, {"material", z.material}});
+    }
+  }
+  j["base"] = {{"material", g.base.material}, {"motion", motion_to_json(g.base.motion)}};
+  j["left"] = side_to_json(g.left);
+  j["right"] = side_to_json(g.right);
+  return j;
 }
 
 Scene scene_from_tree(const json& t) {
@@ -483,6 +694,7 @@ Scene scene_from_tree(const json& t) {
     spec.name = m.at("name").get<std::string>();
     spec.position = {m.at("x").get<double>(), m.at("y").get<double>()};
   }
+  s.geometry = geometry_from_tree(t.at("geometry"));
   return s;
 }
 
@@ -640,6 +852,142 @@ void check_reference_wall(const Scene& s, const schema::Resolved& r, const std::
                        "): the mass-proportional damping needs the wall it is relative to");
 }
 
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
+bool is_wall_zone_name(const std::string& name) {
+  for (const char* w : kWallZoneNames) {
+    if (name == w) return true;
+  }
+  return false;
+}
+
+/// Zone names become zone_names of the lattice next to the wall zones base/left/right.
+void check_zone_name(const std::string& name, const std::string& key, const schema::Resolved& r,
+                     const std::string& source) {
+  if (name.empty()) throw InputError(source, r.line_of(key), key, "expected a non-empty zone name");
+  if (is_wall_zone_name(name)) {
+    throw InputError(source, r.line_of(key), key,
+                     quoted(name) +
+                         " is the name of a section wall zone (base, left, right); choose "
+                         "another zone name");
+  }
+}
+
+bool berm_on(BermSide berm, BermSide side) { return berm == BermSide::kBoth || berm == side; }
+
+void check_section(const SectionSpec& sec, const schema::Resolved& r, const std::string& source) {
+  const std::string path = "geometry.section";
+  for (std::size_t k = 0; k < sec.berms.size(); ++k) {
+    const std::string key = path + ".berms[" + std::to_string(k) + "].height";
+    if (!(sec.berms[k].height < sec.height)) {
+      throw InputError(source, r.line_of(key), key,
+                       "value " + format_number(sec.berms[k].height) +
+                           " out of range: expected < geometry.section.height (= " +
+                           format_number(sec.height) + "): a berm lies below the crest");
+    }
+    for (std::size_t m = 0; m < k; ++m) {
+      for (const BermSide side : {BermSide::kLeft, BermSide::kRight}) {
+        if (berm_on(sec.berms[k].side, side) && berm_on(sec.berms[m].side, side) &&
+            sec.berms[k].height == sec.berms[m].height) {
+          throw InputError(source, r.line_of(key), key,
+                           std::string("berms[") + std::to_string(m) +
+                               "] is at the same height on the " +
+                               (side == BermSide::kLeft ? "left" : "right") +
+                               " slope; merge them into one berm of the summed width");
+        }
+      }
+    }
+  }
+  if (sec.foundation.empty()) {
+    for (const char* side : {"margin_left", "margin_right"}) {
+      const double margin = side[7] == 'l' ? sec.margin_left : sec.margin_right;
+      if (margin > 0.0) {
+        const std::string key = path + "." + side;
+        throw InputError(source, r.line_of(key), key,
+                         "must be 0 without [[geometry.section.foundation]] layers: there is no "
+                         "ground beyond the toe (got " +
+                             format_number(margin) + ")");
+      }
+    }
+  }
+  check_zone_name(sec.zone, path + ".zone", r, source);
+  for (std::size_t k = 0; k < sec.foundation.size(); ++k) {
+    const std::string key = path + ".foundation[" + std::to_string(k) + "].name";
+    check_zone_name(sec.foundation[k].name, key, r, source);
+    if (sec.foundation[k].name == sec.zone) {
+      throw InputError(source, r.line_of(key), key,
+                       "duplicate zone name " + quoted(sec.zone) +
+                           ": already the name of the embankment (geometry.section.zone)");
+    }
+  }
+}
+
+/// The [geometry] checks that need more than one key. `r` locates keys for messages.
+void check_geometry(const Scene& s, const schema::Resolved& r, const std::string& source) {
+  const GeometrySpec& g = s.geometry;
+  const std::string source_name = name_of(g.source, kGeometrySources);
+  if (g.source == GeometrySource::kRectangles) {
+    if (s.bodies.empty()) {
+      throw InputError(source, r.line_of("bodies"), "bodies",
+                       "expected at least 1 [[bodies]] entry, found 0 (or a [geometry] with "
+                       "source = \"section\" or \"file\")");
+    }
+    return;
+  }
+  if (!s.bodies.empty()) {
+    throw InputError(source, r.line_of("bodies[0]"), "bodies",
+                     "[[bodies]] cannot be combined with geometry.source = " +
+                         quoted(source_name) + ": the soil comes from the section's zones");
+  }
+  for (const auto& [side, other, name] :
+       {std::tuple{&g.left, &g.right, "left"}, std::tuple{&g.right, &g.left, "right"}}) {
+    const std::string key = std::string("geometry.") + name + ".type";
+    if (side->type == SideBoundary::kRoller) {
+      throw InputError(
+          source, r.line_of(key), key,
+          "\"roller\" is not supported yet: a roller needs a wall the soil slides along "
+          "(contact without bonds), which the solver does not have; use \"fixed\" (bonded, "
+          "no motion), \"base\" (bonded, moves with the base), \"free\" or \"periodic\"");
+    }
+    if (side->type == SideBoundary::kPeriodic && other->type != SideBoundary::kPeriodic) {
+      const std::string other_key =
+          std::string("geometry.") + (side == &g.left ? "right" : "left") + ".type";
+      throw InputError(source, r.line_of(other_key), other_key,
+                       "must be \"periodic\" too because " + key +
+                           " = \"periodic\": a periodic boundary joins both sides");
+    }
+  }
+  const bool periodic = g.left.type == SideBoundary::kPeriodic;
+  if (periodic && !s.domain.periodic_x) {
+    throw InputError(source, r.line_of("domain.periodic_x"), "domain.periodic_x",
+                     "must be true because the section's sides are \"periodic\" (the "
+                     "domain's x extent is then the period)");
+  }
+  if (!periodic && s.domain.periodic_x) {
+    throw InputError(source, r.line_of("geometry.left.type"), "geometry.left.type",
+                     "must be \"periodic\" (and geometry.right.type too) because "
+                     "domain.periodic_x = true");
+  }
+  if (g.source == GeometrySource::kSection) {
+    check_section(g.section, r, source);
+    return;
+  }
+  const std::string ext = g.file.extension().string();
+  if (ext != ".geo" && ext != ".geo_unrolled" && ext != ".msh") {
+    throw InputError(source, r.line_of("geometry.file"), "geometry.file",
+                     "expected a gmsh .geo, .geo_unrolled or .msh file, got " +
+                         quoted(g.file.string()));
+  }
+  if (g.zones.empty()) {
+    throw InputError(source, r.line_of("geometry.zones"), "geometry.zones",
+                     "expected at least 1 [[geometry.zones]] entry for source = \"file\" (one "
+                     "per physical surface of the file, with its material), found 0");
+  }
+  for (std::size_t k = 0; k < g.zones.size(); ++k) {
+    check_zone_name(g.zones[k].name, "geometry.zones[" + std::to_string(k) + "].name", r, source);
+  }
+}
+
 constexpr const char* kMarkdownIntro =
     "This file is generated by `embank scene schema --markdown` from the schema declared in\n"
     "`core/src/scene.cpp`; do not edit it by hand (a unit test fails when it is stale).\n"
@@ -655,6 +1003,17 @@ constexpr const char* kMarkdownIntro =
     "and `[[monitors]]`; `material` must name a `[[materials]]` entry; rectangles and the\n"
     "domain need `x_max > x_min` and `y_max > y_min`; `damping.reference_wall` must be set\n"
     "when `damping.ratio > 0` and more than one wall has a motion other than `fixed`.\n"
+    "\n"
+    "`[geometry]` (docs/geometry.md): with `source = \"rectangles\"` (the default) there must\n"
+    "be at least one `[[bodies]]` entry; with `\"section\"` or `\"file\"` there must be none.\n"
+    "Berms lie below the crest, at most one per height on each slope; margins need a\n"
+    "foundation layer; zone names (`section.zone`, foundation layer names, `[[geometry.zones]]`)\n"
+    "are unique and are not `base`, `left` or `right`; `file` is a `.geo`, `.geo_unrolled` or\n"
+    "`.msh` file that exists and needs at least one `[[geometry.zones]]` entry. A side\n"
+    "`periodic` needs the other side `periodic` and `domain.periodic_x = true` (and\n"
+    "`domain.periodic_x` needs periodic sides); `roller` is refused until the solver has\n"
+    "sliding contact. What needs the section itself (its zones, curves, points and lattice) is\n"
+    "checked when the lattice is built (`embank section`).\n"
     "\n"
     "A motion `table` file holds two numeric columns, time [s] and value (in the unit of\n"
     "`quantity`), separated by whitespace or a comma. Blank lines and lines starting with\n"
@@ -690,18 +1049,32 @@ Scene parse_scene(const std::string& text, const std::string& source_name,
   const schema::Resolved resolved = schema::validate_toml_text(text, source_name, scene_schema());
   Scene scene = scene_from_tree(resolved.value);
   scene.source = source_name;
-  for (std::size_t i = 0; i < scene.walls.size(); ++i) {
-    MotionSpec& m = scene.walls[i].motion;
+  const auto load_motion = [&](MotionSpec& m, const std::string& path) {
     normalise(m.direction);
-    if (m.type != MotionType::kTable) continue;
-    const std::string key = wall_motion_path(i) + ".file";
+    if (m.type != MotionType::kTable) return;
+    const std::string key = path + ".file";
     std::error_code ec;
     fs::path file = m.file.is_relative() ? base_dir / m.file : m.file;
     m.file = fs::absolute(file, ec).lexically_normal();
     m.table = read_motion_table(m.file, source_name, resolved.line_of(key), key);
+  };
+  for (std::size_t i = 0; i < scene.walls.size(); ++i) {
+    load_motion(scene.walls[i].motion, wall_motion_path(i));
+  }
+  GeometrySpec& g = scene.geometry;
+  if (g.source != GeometrySource::kRectangles) load_motion(g.base.motion, kBaseMotionPath);
+  if (g.source == GeometrySource::kFile) {
+    std::error_code ec;
+    const fs::path file = g.file.is_relative() ? base_dir / g.file : g.file;
+    g.file = fs::absolute(file, ec).lexically_normal();
+    if (!fs::is_regular_file(g.file, ec)) {
+      throw InputError(source_name, resolved.line_of("geometry.file"), "geometry.file",
+                       "gmsh file not found: " + g.file.string());
+    }
   }
   check_reference_wall(scene, resolved, source_name);
   check_dilatancy(scene, resolved, source_name);
+  check_geometry(scene, resolved, source_name);
   return scene;
 }
 
@@ -709,17 +1082,23 @@ void validate_scene(const Scene& scene) {
   const std::string source = scene.source.string();
   const schema::Resolved resolved =
       schema::validate_tree(scene_to_json(scene), source, scene_schema());
-  for (std::size_t i = 0; i < scene.walls.size(); ++i) {
-    const MotionSpec& m = scene.walls[i].motion;
-    if (m.type != MotionType::kTable) continue;
+  const auto check_rows = [&](const MotionSpec& m, const std::string& path) {
+    if (m.type != MotionType::kTable) return;
     if (const auto problem = check_table_rows(m.table)) {
-      std::string key = wall_motion_path(i) + ".table";
+      std::string key = path + ".table";
       if (problem->row < m.table.size()) key += "[" + std::to_string(problem->row) + "]";
       throw InputError(source, 0, key, problem->what);
     }
+  };
+  for (std::size_t i = 0; i < scene.walls.size(); ++i) {
+    check_rows(scene.walls[i].motion, wall_motion_path(i));
+  }
+  if (scene.geometry.source != GeometrySource::kRectangles) {
+    check_rows(scene.geometry.base.motion, kBaseMotionPath);
   }
   check_reference_wall(scene, resolved, source);
   check_dilatancy(scene, resolved, source);
+  check_geometry(scene, resolved, source);
 }
 
 nlohmann::json scene_to_json(const Scene& s) {
@@ -787,6 +1166,7 @@ nlohmann::json scene_to_json(const Scene& s) {
   for (const MonitorSpec& m : s.monitors) {
     j["monitors"].push_back({{"name", m.name}, {"x", m.position[0]}, {"y", m.position[1]}});
   }
+  j["geometry"] = geometry_to_json(s.geometry);
   return j;
 }
 

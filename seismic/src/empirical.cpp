@@ -19,7 +19,8 @@ constexpr double kLn10 = std::numbers::ln10;
 
 void check_positive(double x, const char* key, const char* what) {
   if (!(x > 0.0) || !std::isfinite(x)) {
-    throw InputError("", 0, key, std::string("expected ") + what + " > 0, got " + std::to_string(x));
+    throw InputError("", 0, key,
+                     std::string("expected ") + what + " > 0, got " + std::to_string(x));
   }
 }
 

@@ -60,8 +60,8 @@ std::string fmt_g(double v) {
 struct TextFile {
   std::string name;  // the path as given, for messages
   fs::path path;
-  std::unique_ptr<std::string> content;   // heap-held so that `lines` survive moves
-  std::vector<std::string_view> lines;    // line k of the file is lines[k - 1], no end of line
+  std::unique_ptr<std::string> content;  // heap-held so that `lines` survive moves
+  std::vector<std::string_view> lines;   // line k of the file is lines[k - 1], no end of line
   int count() const { return static_cast<int>(lines.size()); }
   std::string_view line(int number) const { return lines[static_cast<std::size_t>(number - 1)]; }
 };
@@ -189,8 +189,7 @@ std::size_t to_count(const std::string& text, const std::string& file, int line)
 // Appends every number of the line to `out`. With `glued`, two Fortran fixed-width fields
 // may touch where the second starts with its sign ("3.7428E-2-2.8797E-2"). Returns the
 // first token that is not a number, or nullopt.
-std::optional<std::string> scan_numbers(std::string_view s, std::vector<double>& out,
-                                        bool glued) {
+std::optional<std::string> scan_numbers(std::string_view s, std::vector<double>& out, bool glued) {
   for (std::string_view tok : split_fields(s)) {
     std::size_t pos = 0;
     while (pos < tok.size()) {
@@ -201,8 +200,8 @@ std::optional<std::string> scan_numbers(std::string_view s, std::vector<double>&
       if (next < tok.size()) {
         const char c = tok[next];
         const char prev = tok[next - 1];
-        if (!(glued && (c == '-' || c == '+') && (std::isdigit(static_cast<unsigned char>(prev)) ||
-                                                  prev == '.'))) {
+        if (!(glued && (c == '-' || c == '+') &&
+              (std::isdigit(static_cast<unsigned char>(prev)) || prev == '.'))) {
           return std::string(tok);
         }
       }
@@ -386,16 +385,15 @@ void convert(std::vector<double>& v, double factor) {
 }
 
 // Applies the user's unit override to an acceleration record read in `file_unit`.
-double accel_factor(RecordMetadata& meta, std::optional<AccelUnit> stated,
-                    const ReadOptions& opt) {
+double accel_factor(RecordMetadata& meta, std::optional<AccelUnit> stated, const ReadOptions& opt) {
   const AccelUnit u = opt.unit ? *opt.unit : *stated;
   set_accel_unit(meta, u);
   return unit_to_mps2(u);
 }
 
 // Keeps the values of `data` that are `npts` long, or says how the file disagrees.
-void check_count(const std::string& file, std::size_t have, long npts, int npts_line,
-                 int last_line, int extra_line) {
+void check_count(const std::string& file, std::size_t have, long npts, int npts_line, int last_line,
+                 int extra_line) {
   const auto want = static_cast<std::size_t>(npts);
   if (have < want) {
     fail(file, last_line,
@@ -528,8 +526,8 @@ void peer_names(std::string_view line, RecordMetadata& meta) {
 
 Record read_peer(const TextFile& f, const ReadOptions& opt) {
   if (f.count() < 4) {
-    fail(f.name, f.count(), "truncated header: expected 4 PEER NGA header lines, found " +
-                                std::to_string(f.count()));
+    fail(f.name, f.count(),
+         "truncated header: expected 4 PEER NGA header lines, found " + std::to_string(f.count()));
   }
   Record rec;
   rec.meta.format = "peer-at2";
@@ -538,10 +536,12 @@ Record read_peer(const TextFile& f, const ReadOptions& opt) {
   if (!nd) {
     fail(f.name, 4,
          "expected NPTS and DT, e.g. 'NPTS=  4000, DT= .01000 SEC' or '4096 0.0100 NPTS, DT', "
-         "found '" + std::string(trim(f.line(4))) + "'");
+         "found '" +
+             std::string(trim(f.line(4))) + "'");
   }
   if (nd->npts <= 0) fail(f.name, 4, "NPTS = " + std::to_string(nd->npts) + ": expected > 0");
-  if (!(nd->dt > 0.0)) fail(f.name, 4, "DT = " + fmt_g(nd->dt) + ": expected a sample interval > 0 s");
+  if (!(nd->dt > 0.0))
+    fail(f.name, 4, "DT = " + fmt_g(nd->dt) + ": expected a sample interval > 0 s");
   rec.dt = nd->dt;
   peer_names(f.line(2), rec.meta);
 
@@ -554,7 +554,7 @@ Record read_peer(const TextFile& f, const ReadOptions& opt) {
   const std::string ext = lower(f.path.extension().string());
   if (search(f.line(3), what, m)) {
     const std::string w = lower(m[1].str());
-    q = w == "velocity" ? Quantity::kVelocity
+    q = w == "velocity"       ? Quantity::kVelocity
         : w == "displacement" ? Quantity::kDisplacement
                               : Quantity::kAcceleration;
   } else if (ext == ".vt2") {
@@ -563,7 +563,9 @@ Record read_peer(const TextFile& f, const ReadOptions& opt) {
     q = Quantity::kDisplacement;
   }
   rec.meta.quantity = q;
-  const std::string unit_text = search(f.line(3), units, m) ? m[1].str() : std::string();
+  std::string unit_text = search(f.line(3), units, m) ? m[1].str() : std::string();
+  while (!unit_text.empty() && (unit_text.back() == '.' || unit_text.back() == ','))
+    unit_text.pop_back();
 
   Values data = read_values(f, 5, f.count(), true, static_cast<std::size_t>(nd->npts));
   check_count(f.name, data.v.size(), nd->npts, 4, data.last_line, data.mark_line);
@@ -580,7 +582,8 @@ Record read_peer(const TextFile& f, const ReadOptions& opt) {
         if (!stated) stated = detect_unit(unit_text);
       }
       if (!stated && !opt.unit) {
-        fail(f.name, 3, "unknown acceleration unit '" + unit_text + "': expected G, CM/S/S or M/S/S");
+        fail(f.name, 3,
+             "unknown acceleration unit '" + unit_text + "': expected G, CM/S/S or M/S/S");
       }
     }
     if (!stated && !opt.unit) {
@@ -591,8 +594,9 @@ Record read_peer(const TextFile& f, const ReadOptions& opt) {
     std::string name;
     const auto factor = kinematic_unit_factor(q, unit_text, name);
     if (!factor) {
-      fail(f.name, 3, "unknown " + quantity_name(q) + " unit '" + unit_text + "': expected " +
-                          (q == Quantity::kVelocity ? "CM/SEC or M/SEC" : "CM or M"));
+      fail(f.name, 3,
+           "unknown " + quantity_name(q) + " unit '" + unit_text + "': expected " +
+               (q == Quantity::kVelocity ? "CM/SEC or M/SEC" : "CM or M"));
     }
     rec.meta.file_unit_name = name;
     convert(rec.accel, *factor);
@@ -603,7 +607,7 @@ Record read_peer(const TextFile& f, const ReadOptions& opt) {
 // ------------------------------------------------------------------------------------------
 // K-NET / KiK-net ASCII.
 
-constexpr std::array<const char*, 9> kKnetComponents{"NS", "EW", "UD", "NS1", "EW1",
+constexpr std::array<const char*, 9> kKnetComponents{"NS",  "EW",  "UD",  "NS1", "EW1",
                                                      "UD1", "NS2", "EW2", "UD2"};
 
 std::string upper(std::string_view s) {
@@ -625,23 +629,37 @@ bool is_knet_component(const std::string& ext_upper) {
 
 Record read_knet(const TextFile& f, const ReadOptions& opt) {
   // The 17 keys, in order, as written in columns 1-18.
-  static const std::array<const char*, 17> kKeys{
-      "Origin Time",  "Lat.",         "Long.",         "Depth. (km)",       "Mag.",
-      "Station Code", "Station Lat.", "Station Long.", "Station Height(m)", "Record Time",
-      "Sampling Freq(Hz)", "Duration Time(s)", "Dir.", "Scale Factor", "Max. Acc. (gal)",
-      "Last Correction", "Memo."};
+  static const std::array<const char*, 17> kKeys{"Origin Time",
+                                                 "Lat.",
+                                                 "Long.",
+                                                 "Depth. (km)",
+                                                 "Mag.",
+                                                 "Station Code",
+                                                 "Station Lat.",
+                                                 "Station Long.",
+                                                 "Station Height(m)",
+                                                 "Record Time",
+                                                 "Sampling Freq(Hz)",
+                                                 "Duration Time(s)",
+                                                 "Dir.",
+                                                 "Scale Factor",
+                                                 "Max. Acc. (gal)",
+                                                 "Last Correction",
+                                                 "Memo."};
   std::array<std::string, 17> value;
   for (int i = 0; i < 17; ++i) {
     const int ln = i + 1;
     if (ln > f.count()) {
-      fail(f.name, f.count(), std::string("truncated header: expected '") + kKeys[i] +
-                                  "' in line " + std::to_string(ln) + " of the 17 K-NET header lines");
+      fail(f.name, f.count(),
+           std::string("truncated header: expected '") + kKeys[i] + "' in line " +
+               std::to_string(ln) + " of the 17 K-NET header lines");
     }
     const std::string_view s = f.line(ln);
     const std::string_view key = trim(s.substr(0, std::min<std::size_t>(18, s.size())));
     if (!key.starts_with(kKeys[static_cast<std::size_t>(i)])) {
-      fail(f.name, ln, std::string("expected the K-NET key '") + kKeys[i] +
-                           "' in columns 1-18, found '" + std::string(key) + "'");
+      fail(f.name, ln,
+           std::string("expected the K-NET key '") + kKeys[i] + "' in columns 1-18, found '" +
+               std::string(key) + "'");
     }
     value[static_cast<std::size_t>(i)] = s.size() > 18 ? std::string(trim(s.substr(18))) : "";
   }
@@ -649,8 +667,8 @@ Record read_knet(const TextFile& f, const ReadOptions& opt) {
   rec.meta.format = "knet";
   rec.meta.source = f.path;
   rec.meta.station = value[5];
-  rec.meta.event = "origin " + value[0] + " JST, M" + value[4] + ", " + value[1] + "N " +
-                   value[2] + "E, depth " + value[3] + " km";
+  rec.meta.event = "origin " + value[0] + " JST, M" + value[4] + ", " + value[1] + "N " + value[2] +
+                   "E, depth " + value[3] + " km";
   rec.meta.start_time = value[9] + " JST";
   rec.meta.pretrigger_s = 15.0;
 
@@ -658,16 +676,16 @@ Record read_knet(const TextFile& f, const ReadOptions& opt) {
   std::cmatch m;
   const auto hz = search(value[10], freq, m) ? parse_number(m[1].str()) : std::nullopt;
   if (!hz || !(*hz > 0.0)) {
-    fail(f.name, 11, "Sampling Freq(Hz) = '" + value[10] + "': expected a frequency > 0, e.g. 100Hz");
+    fail(f.name, 11,
+         "Sampling Freq(Hz) = '" + value[10] + "': expected a frequency > 0, e.g. 100Hz");
   }
   rec.dt = 1.0 / *hz;
   const auto duration = parse_number(value[11]);
   if (!duration || *duration < 0.0) {
     fail(f.name, 12, "Duration Time(s) = '" + value[11] + "': expected a duration >= 0 s");
   }
-  static const std::regex scale(std::string("^(") + kNum + R"()\s*\(\s*gal\s*\)\s*/\s*()" + kNum +
-                                    ")$",
-                                kIcase);
+  static const std::regex scale(
+      std::string("^(") + kNum + R"()\s*\(\s*gal\s*\)\s*/\s*()" + kNum + ")$", kIcase);
   if (!search(value[13], scale, m)) {
     fail(f.name, 14, "Scale Factor = '" + value[13] + "': expected e.g. 7845(gal)/8223790");
   }
@@ -684,7 +702,8 @@ Record read_knet(const TextFile& f, const ReadOptions& opt) {
   static const std::array<const char*, 6> kKiknet{"NS1", "EW1", "UD1", "NS2", "EW2", "UD2"};
   std::string dir = upper(value[12]);
   std::erase(dir, '-');
-  if (dir.size() == 1 && dir[0] >= '1' && dir[0] <= '6') dir = kKiknet[static_cast<std::size_t>(dir[0] - '1')];
+  if (dir.size() == 1 && dir[0] >= '1' && dir[0] <= '6')
+    dir = kKiknet[static_cast<std::size_t>(dir[0] - '1')];
   const std::string ext = extension_upper(f.path);
   if (is_knet_component(ext) && ext.starts_with(dir) && ext.size() > dir.size()) dir = ext;
   rec.meta.component = dir;
@@ -705,18 +724,20 @@ Record read_knet(const TextFile& f, const ReadOptions& opt) {
       }
     }
     if (counts.size() - before > 8) {
-      fail(f.name, ln, "expected at most 8 counts per line, found " +
-                           std::to_string(counts.size() - before));
+      fail(f.name, ln,
+           "expected at most 8 counts per line, found " + std::to_string(counts.size() - before));
     }
     last_line = ln;
   }
-  if (counts.empty()) fail(f.name, f.count(), "truncated file: no counts after the 17 header lines");
+  if (counts.empty())
+    fail(f.name, f.count(), "truncated file: no counts after the 17 header lines");
   // The header gives no NPTS; the duration does, to about a second.
   const double span = rec.dt * static_cast<double>(counts.size() - 1);
   if (span < *duration - 1.0 - rec.dt) {
     fail(f.name, last_line,
-         "truncated file: Duration Time(s) = " + value[11] + " (line 12) but the counts end after " +
-             fmt_g(span) + " s (" + std::to_string(counts.size()) + " samples)");
+         "truncated file: Duration Time(s) = " + value[11] +
+             " (line 12) but the counts end after " + fmt_g(span) + " s (" +
+             std::to_string(counts.size()) + " samples)");
   }
   if (span > *duration + 1.0 + rec.dt) {
     fail(f.name, last_line,
@@ -774,8 +795,10 @@ std::string julian_to_date(int year, int day) {
 
 Record read_smc(const TextFile& f, const ReadOptions& opt) {
   if (f.count() < 27) {
-    fail(f.name, f.count(), "truncated header: expected 11 text, 6 integer and 10 real header "
-                            "lines (USGS SMC), found " + std::to_string(f.count()) + " lines");
+    fail(f.name, f.count(),
+         "truncated header: expected 11 text, 6 integer and 10 real header "
+         "lines (USGS SMC), found " +
+             std::to_string(f.count()) + " lines");
   }
   Record rec;
   rec.meta.format = "usgs-smc";
@@ -789,9 +812,11 @@ Record read_smc(const TextFile& f, const ReadOptions& opt) {
   const std::string label = collapse_spaces(m[2].str());
   // Type codes: 0 unknown, 1 uncorrected and 2 corrected acceleration, 3 velocity,
   // 4 displacement; the rest (spectra) are not time series.
-  if (type > 4) fail(f.name, 1, "SMC data type " + std::to_string(type) + " (" + label +
-                                    "): expected an accelerogram, velocity or displacement (0-4)");
-  rec.meta.quantity = type == 3 ? Quantity::kVelocity
+  if (type > 4)
+    fail(f.name, 1,
+         "SMC data type " + std::to_string(type) + " (" + label +
+             "): expected an accelerogram, velocity or displacement (0-4)");
+  rec.meta.quantity = type == 3   ? Quantity::kVelocity
                       : type == 4 ? Quantity::kDisplacement
                                   : Quantity::kAcceleration;
 
@@ -817,7 +842,8 @@ Record read_smc(const TextFile& f, const ReadOptions& opt) {
   const auto ncomments = int_at(15);
   const auto npts = int_at(16);
   const auto rate = real_at(1);
-  if (!npts || *npts <= 0) fail(f.name, 14, "integer header value 17 (number of samples) must be > 0");
+  if (!npts || *npts <= 0)
+    fail(f.name, 14, "integer header value 17 (number of samples) must be > 0");
   if (!rate || !(*rate > 0.0)) {
     fail(f.name, 18, "real header value 2 (sampling rate, samples/s) must be > 0, so that dt > 0");
   }
@@ -825,11 +851,14 @@ Record read_smc(const TextFile& f, const ReadOptions& opt) {
   const int nc = static_cast<int>(ncomments.value_or(0));
   if (nc < 0) fail(f.name, 13, "integer header value 16 (comment lines) must be >= 0");
   for (int ln = 28; ln < 28 + nc; ++ln) {
-    if (ln > f.count()) fail(f.name, f.count(), "truncated file: expected " + std::to_string(nc) +
-                                                    " comment lines after the real header");
+    if (ln > f.count())
+      fail(f.name, f.count(),
+           "truncated file: expected " + std::to_string(nc) +
+               " comment lines after the real header");
     if (!trim(f.line(ln)).starts_with('|')) {
-      fail(f.name, ln, "expected comment line " + std::to_string(ln - 27) + " of " +
-                           std::to_string(nc) + " to start with '|'");
+      fail(f.name, ln,
+           "expected comment line " + std::to_string(ln - 27) + " of " + std::to_string(nc) +
+               " to start with '|'");
     }
   }
   Values data = read_values(f, 28 + nc, f.count(), true, static_cast<std::size_t>(*npts));
@@ -899,7 +928,8 @@ struct CosmosChannel {
     return ints[k - 1];
   }
   std::optional<double> real_at(std::size_t k) const {
-    if (k == 0 || k > reals.size() || !reals[k - 1] || *reals[k - 1] == null_real) return std::nullopt;
+    if (k == 0 || k > reals.size() || !reals[k - 1] || *reals[k - 1] == null_real)
+      return std::nullopt;
     return reals[k - 1];
   }
 };
@@ -925,11 +955,12 @@ int read_fixed_block(const TextFile& f, int ln, std::size_t count, const Fortran
   std::size_t left = count;
   while (left > 0) {
     if (ln > f.count()) {
-      fail(f.name, f.count(), "truncated file: " + what + " (line " + std::to_string(header_line) +
-                                  ") ends after " + std::to_string(count - left) + " of " +
-                                  std::to_string(count) + " values");
+      fail(f.name, f.count(),
+           "truncated file: " + what + " (line " + std::to_string(header_line) + ") ends after " +
+               std::to_string(count - left) + " of " + std::to_string(count) + " values");
     }
-    const int n = static_cast<int>(std::min<std::size_t>(left, static_cast<std::size_t>(fmt.per_line)));
+    const int n =
+        static_cast<int>(std::min<std::size_t>(left, static_cast<std::size_t>(fmt.per_line)));
     auto v = fixed_fields(f.line(ln), fmt.width, n, f.name, ln);
     out.insert(out.end(), v.begin(), v.end());
     left -= static_cast<std::size_t>(n);
@@ -939,17 +970,16 @@ int read_fixed_block(const TextFile& f, int ln, std::size_t count, const Fortran
 }
 
 std::vector<CosmosChannel> parse_cosmos(const TextFile& f) {
-  static const std::regex first_re(R"(^(.*?)\(\s*format\s+v\s*[\d.]+\s+with\s+(\d+)\s+text\s+lines)",
-                                   kIcase);
-  static const std::regex unknown_re(std::string(R"(unknown.*:\s*()") + kNum + R"()\s*,\s*()" +
-                                         kNum + ")",
-                                     kIcase);
+  static const std::regex first_re(
+      R"(^(.*?)\(\s*format\s+v\s*[\d.]+\s+with\s+(\d+)\s+text\s+lines)", kIcase);
+  static const std::regex unknown_re(
+      std::string(R"(unknown.*:\s*()") + kNum + R"()\s*,\s*()" + kNum + ")", kIcase);
   static const std::regex int_re(R"(^\s*(\d+)\s+integer-header\s+values\s+follow)", kIcase);
   static const std::regex real_re(R"(^\s*(\d+)\s+real-header\s+values\s+follow)", kIcase);
   static const std::regex comment_re(R"(^\s*(\d+)\s+comment\s+line)", kIcase);
-  static const std::regex data_re(
-      R"(^\s*(\d+)\s+(?:(acc|vel|dis)\w*\s+(?:pts|points|values)|(?:pts|points|values)\s+of\s+(acc|vel|dis)\w*))",
-      kIcase);
+  static const std::regex data_re(R"(^\s*(\d+)\s+(?:(acc|vel|dis)\w*\s+(?:pts|points|values))"
+                                  R"(|(?:pts|points|values)\s+of\s+(acc|vel|dis)\w*))",
+                                  kIcase);
   static const std::regex units_re(R"(\((\d+)\))");
   static const std::regex end_re(R"(^\s*end-of-data)", kIcase);
 
@@ -964,8 +994,9 @@ std::vector<CosmosChannel> parse_cosmos(const TextFile& f) {
     ch.first_line = ln;
     std::cmatch m;
     if (!search(f.line(ln), first_re, m)) {
-      fail(f.name, ln, "expected a COSMOS text header line like 'Corrected acceleration "
-                       "(Format v01.20 with 13 text lines)'");
+      fail(f.name, ln,
+           "expected a COSMOS text header line like 'Corrected acceleration "
+           "(Format v01.20 with 13 text lines)'");
     }
     ch.kind = collapse_spaces(m[1].str());
     const int ntext = static_cast<int>(to_count(m[2].str(), f.name, ln));
@@ -987,7 +1018,8 @@ std::vector<CosmosChannel> parse_cosmos(const TextFile& f) {
     }
     const std::size_t nint = to_count(m[1].str(), f.name, ln);
     const auto ifmt = parse_format(f.line(ln));
-    if (!ifmt || ifmt->per_line < 1 || ifmt->width < 1) fail(f.name, ln, "expected 'Format= (nIw)'");
+    if (!ifmt || ifmt->per_line < 1 || ifmt->width < 1)
+      fail(f.name, ln, "expected 'Format= (nIw)'");
     ln = read_fixed_block(f, ln + 1, nint, *ifmt, ch.ints, "integer header", ln);
     // Real header.
     if (ln > f.count() || !search(f.line(ln), real_re, m)) {
@@ -997,18 +1029,23 @@ std::vector<CosmosChannel> parse_cosmos(const TextFile& f) {
     ch.real_header_line = ln;
     const std::size_t nreal = to_count(m[1].str(), f.name, ln);
     const auto rfmt = parse_format(f.line(ln));
-    if (!rfmt || rfmt->per_line < 1 || rfmt->width < 1) fail(f.name, ln, "expected 'Format= (nFw.d)'");
+    if (!rfmt || rfmt->per_line < 1 || rfmt->width < 1)
+      fail(f.name, ln, "expected 'Format= (nFw.d)'");
     ln = read_fixed_block(f, ln + 1, nreal, *rfmt, ch.reals, "real header", ln);
     // Comments.
     if (ln > f.count() || !search(f.line(ln), comment_re, m)) {
-      fail(f.name, std::min(ln, f.count()), "expected 'N Comment line(s) follow, each starting with a \"|\"'");
+      fail(f.name, std::min(ln, f.count()),
+           "expected 'N Comment line(s) follow, each starting with a \"|\"'");
     }
     const int ncom = static_cast<int>(to_count(m[1].str(), f.name, ln));
     for (int k = 1; k <= ncom; ++k) {
-      if (ln + k > f.count()) fail(f.name, f.count(), "truncated file: expected " + std::to_string(ncom) + " comment lines");
+      if (ln + k > f.count())
+        fail(f.name, f.count(),
+             "truncated file: expected " + std::to_string(ncom) + " comment lines");
       if (!trim(f.line(ln + k)).starts_with('|')) {
-        fail(f.name, ln + k, "expected comment line " + std::to_string(k) + " of " +
-                                 std::to_string(ncom) + " to start with '|'");
+        fail(f.name, ln + k,
+             "expected comment line " + std::to_string(k) + " of " + std::to_string(ncom) +
+                 " to start with '|'");
       }
     }
     ln += ncom + 1;
@@ -1022,19 +1059,21 @@ std::vector<CosmosChannel> parse_cosmos(const TextFile& f) {
       if (search(s, first_re, m)) break;  // next channel
       if (!search(s, data_re, m)) {
         if (ch.blocks.empty()) {
-          fail(f.name, ln, "expected a data line like '8000 acceleration pts, approx 40 secs, "
-                           "units=cm/sec2(04), Format=(8F10.5)'");
+          fail(f.name, ln,
+               "expected a data line like '8000 acceleration pts, approx 40 secs, "
+               "units=cm/sec2(04), Format=(8F10.5)'");
         }
-        fail(f.name, ln, "the data do not match the count stated at line " +
-                             std::to_string(ch.blocks.back().header_line) + ": expected " +
-                             std::to_string(ch.blocks.back().values.size()) +
-                             " values, then 'End-of-data' or the next block");
+        fail(f.name, ln,
+             "the data do not match the count stated at line " +
+                 std::to_string(ch.blocks.back().header_line) + ": expected " +
+                 std::to_string(ch.blocks.back().values.size()) +
+                 " values, then 'End-of-data' or the next block");
       }
       CosmosBlock b;
       b.header_line = ln;
       const std::size_t npts = to_count(m[1].str(), f.name, ln);
       const std::string q = lower(m[2].matched ? m[2].str() : m[3].str());
-      b.quantity = q == "vel" ? Quantity::kVelocity
+      b.quantity = q == "vel"   ? Quantity::kVelocity
                    : q == "dis" ? Quantity::kDisplacement
                                 : Quantity::kAcceleration;
       std::cmatch u;
@@ -1058,22 +1097,24 @@ std::vector<CosmosChannel> parse_cosmos(const TextFile& f) {
           ++ln;
         }
         if (v.size() != npts) {
-          fail(f.name, ln - 1, "the data block at line " + std::to_string(b.header_line) +
-                                   " states " + std::to_string(npts) + " values, found " +
-                                   std::to_string(v.size()));
+          fail(f.name, ln - 1,
+               "the data block at line " + std::to_string(b.header_line) + " states " +
+                   std::to_string(npts) + " values, found " + std::to_string(v.size()));
         }
         for (double x : v) vals.emplace_back(x);
       }
       b.values.reserve(vals.size());
       for (std::size_t k = 0; k < vals.size(); ++k) {
         if (!vals[k]) {
-          fail(f.name, b.header_line, "value " + std::to_string(k + 1) + " of the data block is blank");
+          fail(f.name, b.header_line,
+               "value " + std::to_string(k + 1) + " of the data block is blank");
         }
         b.values.push_back(*vals[k]);
       }
       ch.blocks.push_back(std::move(b));
     }
-    if (ch.blocks.empty()) fail(f.name, f.count(), "truncated file: no data block after the headers");
+    if (ch.blocks.empty())
+      fail(f.name, f.count(), "truncated file: no data block after the headers");
     channels.push_back(std::move(ch));
   }
   if (channels.empty()) fail(f.name, 1, "empty file: expected a COSMOS record");
@@ -1090,16 +1131,26 @@ std::string cosmos_orientation(const CosmosChannel& ch) {
       return buf;
     }
     switch (v) {
-      case 400: return "Up";
-      case 401: return "Down";
-      case 402: return "Vert";
-      case 500: return "Radl";
-      case 501: return "Tran";
-      case 600: return "Long";
-      case 601: return "Tang";
-      case 700: return "H1";
-      case 701: return "H2";
-      default: break;
+      case 400:
+        return "Up";
+      case 401:
+        return "Down";
+      case 402:
+        return "Vert";
+      case 500:
+        return "Radl";
+      case 501:
+        return "Tran";
+      case 600:
+        return "Long";
+      case 601:
+        return "Tang";
+      case 700:
+        return "H1";
+      case 701:
+        return "H2";
+      default:
+        break;
     }
   }
   static const std::regex chan(R"(sta\s+chan\s+\S+\s*:\s*([^(]*?)\s*(?:\(|$))", kIcase);
@@ -1118,8 +1169,8 @@ std::string cosmos_channel_number(const CosmosChannel& ch) {
 
 Record cosmos_record(const TextFile& f, const CosmosChannel& ch, const ReadOptions& opt) {
   if (contains_icase(ch.kind, "raw") || contains_icase(ch.kind, "counts")) {
-    fail(f.name, ch.first_line, "COSMOS V0 raw counts ('" + ch.kind +
-                                    "'): expected a V1 or V2 file in physical units");
+    fail(f.name, ch.first_line,
+         "COSMOS V0 raw counts ('" + ch.kind + "'): expected a V1 or V2 file in physical units");
   }
   // The acceleration block when there is one (V2 files carry velocity and displacement too).
   const CosmosBlock* block = &ch.blocks.front();
@@ -1154,8 +1205,8 @@ Record cosmos_record(const TextFile& f, const CosmosChannel& ch, const ReadOptio
     if (code == 2) unit = AccelUnit::kG;
     if (code == 4 || code == 10) unit = AccelUnit::kGal;
     if (!unit && !opt.unit) {
-      fail(f.name, block->header_line, "units code (" + std::to_string(code) +
-                                           "): expected 02 (g), 04 (cm/sec2) or 10 (gal)");
+      fail(f.name, block->header_line,
+           "units code (" + std::to_string(code) + "): expected 02 (g), 04 (cm/sec2) or 10 (gal)");
     }
     convert(rec.accel, accel_factor(rec.meta, unit, opt));
   } else {
@@ -1168,9 +1219,9 @@ Record cosmos_record(const TextFile& f, const CosmosChannel& ch, const ReadOptio
                                                : "";
     const auto factor = kinematic_unit_factor(rec.meta.quantity, spelling, name);
     if (!factor) {
-      fail(f.name, block->header_line, "units code (" + std::to_string(code) + ") for " +
-                                           quantity_name(rec.meta.quantity) +
-                                           ": expected 05 (cm/sec), 06 (cm), 08 (in/sec) or 09 (in)");
+      fail(f.name, block->header_line,
+           "units code (" + std::to_string(code) + ") for " + quantity_name(rec.meta.quantity) +
+               ": expected 05 (cm/sec), 06 (cm), 08 (in/sec) or 09 (in)");
     }
     rec.meta.file_unit_name = name;
     convert(rec.accel, *factor);
@@ -1202,7 +1253,8 @@ Record read_cosmos(const TextFile& f, const ReadOptions& opt) {
   }
   std::string have;
   for (const auto& ch : channels) have += (have.empty() ? "" : ", ") + cosmos_orientation(ch);
-  throw InputError(f.name, 0, "component", "no channel '" + opt.component + "' in the file: it has " + have);
+  throw InputError(f.name, 0, "component",
+                   "no channel '" + opt.component + "' in the file: it has " + have);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -1215,8 +1267,10 @@ struct Row {
 
 std::string_view strip_comment(std::string_view s) {
   s = trim(s);
-  if (s.starts_with("//")) s.remove_prefix(2);
-  else if (s.starts_with('#') || s.starts_with('%')) s.remove_prefix(1);
+  if (s.starts_with("//"))
+    s.remove_prefix(2);
+  else if (s.starts_with('#') || s.starts_with('%'))
+    s.remove_prefix(1);
   return trim(s);
 }
 
@@ -1238,13 +1292,10 @@ std::vector<std::string> split_names(std::string_view s) {
   return out;
 }
 
-bool uniformly_increasing(const std::vector<Row>& rows, std::size_t col) {
+bool strictly_increasing(const std::vector<Row>& rows, std::size_t col) {
   if (rows.size() < 3) return false;
-  const double dt = (rows.back().v[col] - rows.front().v[col]) / static_cast<double>(rows.size() - 1);
-  if (!(dt > 0.0)) return false;
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const double expect = rows.front().v[col] + static_cast<double>(k) * dt;
-    if (std::abs(rows[k].v[col] - expect) > 0.01 * dt) return false;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    if (!(rows[k].v[col] > rows[k - 1].v[col])) return false;
   }
   return true;
 }
@@ -1265,15 +1316,18 @@ Record read_text(const TextFile& f, const ReadOptions& opt, const std::string& f
       continue;
     }
     if (end_marker) {
-      fail(f.name, ln, "data after the end marker at line " + std::to_string(end_marker) +
-                           ": expected nothing more");
+      fail(f.name, ln,
+           "data after the end marker at line " + std::to_string(end_marker) +
+               ": expected nothing more");
     }
     const auto fields = split_fields(s);
     Row row{ln, {}};
     std::string_view bad;
     for (auto tok : fields) {
-      if (auto v = parse_number(tok)) row.v.push_back(*v);
-      else if (bad.empty()) bad = tok;
+      if (auto v = parse_number(tok))
+        row.v.push_back(*v);
+      else if (bad.empty())
+        bad = tok;
     }
     if (bad.empty()) {
       rows.push_back(std::move(row));
@@ -1376,8 +1430,9 @@ Record read_text(const TextFile& f, const ReadOptions& opt, const std::string& f
       if (!t.empty() && !is_comment(t)) between = true;
     }
     auto candidate = split_names(s);
-    const bool numeric_free = std::none_of(candidate.begin(), candidate.end(),
-                                           [](const std::string& n) { return parse_number(n).has_value(); });
+    const bool numeric_free =
+        std::none_of(candidate.begin(), candidate.end(),
+                     [](const std::string& n) { return parse_number(n).has_value(); });
     if (!between && candidate.size() == rows.front().v.size() && candidate.size() >= 2) {
       if (numeric_free) {
         names = std::move(candidate);
@@ -1388,8 +1443,10 @@ Record read_text(const TextFile& f, const ReadOptions& opt, const std::string& f
         std::size_t numeric = 0;
         std::string bad;
         for (const auto& n : candidate) {
-          if (parse_number(n)) ++numeric;
-          else if (bad.empty()) bad = n;
+          if (parse_number(n))
+            ++numeric;
+          else if (bad.empty())
+            bad = n;
         }
         if (2 * numeric >= candidate.size()) {
           fail(f.name, last_text_line, "expected a number, found '" + bad + "'");
@@ -1403,7 +1460,8 @@ Record read_text(const TextFile& f, const ReadOptions& opt, const std::string& f
     const double dt = rows.front().v[1];
     std::size_t after_values = 0;
     for (std::size_t k = 1; k < rows.size(); ++k) after_values += rows[k].v.size();
-    if (rows.front().v[0] == std::floor(rows.front().v[0]) && rows.front().v[0] >= 1.0 && dt > 0.0 &&
+    if (rows.front().v[0] == std::floor(rows.front().v[0]) && rows.front().v[0] >= 1.0 &&
+        dt > 0.0 &&
         (static_cast<double>(rows.size() - 1) == rows.front().v[0] ||
          static_cast<double>(after_values) == rows.front().v[0])) {
       header_npts = static_cast<long>(rows.front().v[0]);
@@ -1419,8 +1477,8 @@ Record read_text(const TextFile& f, const ReadOptions& opt, const std::string& f
   std::optional<std::size_t> time_col;
   std::size_t value_col = 0;
   const std::size_t ncols = rows.front().v.size();
-  const bool same_width = std::all_of(rows.begin(), rows.end(),
-                                      [&](const Row& r) { return r.v.size() == ncols; });
+  const bool same_width =
+      std::all_of(rows.begin(), rows.end(), [&](const Row& r) { return r.v.size() == ncols; });
   if (!names.empty()) {
     layout = Layout::kTable;
     static const std::regex time_name(R"(^\s*(?:t|time)(?:\b|_))", kIcase);
@@ -1448,15 +1506,16 @@ Record read_text(const TextFile& f, const ReadOptions& opt, const std::string& f
         }
       }
     }
-  } else if (!keyword && same_width && ncols >= 2 && uniformly_increasing(rows, 0)) {
+  } else if (!keyword && same_width && ncols >= 2 && strictly_increasing(rows, 0)) {
     layout = Layout::kTable;
     time_col = 0;
     value_col = 1;
     if (!opt.component.empty()) {
       const auto c = parse_integer(opt.component);
       if (!c || *c < 2 || static_cast<std::size_t>(*c) > ncols) {
-        throw InputError(f.name, rows.front().line, "component",
-                         "'" + opt.component + "': expected a column number 2.." + std::to_string(ncols));
+        throw InputError(
+            f.name, rows.front().line, "component",
+            "'" + opt.component + "': expected a column number 2.." + std::to_string(ncols));
       }
       value_col = static_cast<std::size_t>(*c - 1);
     }
@@ -1467,8 +1526,9 @@ Record read_text(const TextFile& f, const ReadOptions& opt, const std::string& f
   if (layout == Layout::kTable) {
     for (const auto& r : rows) {
       if (r.v.size() != ncols) {
-        fail(f.name, r.line, "expected " + std::to_string(ncols) + " columns as in line " +
-                                 std::to_string(rows.front().line) + ", found " + std::to_string(r.v.size()));
+        fail(f.name, r.line,
+             "expected " + std::to_string(ncols) + " columns as in line " +
+                 std::to_string(rows.front().line) + ", found " + std::to_string(r.v.size()));
       }
       rec.accel.push_back(r.v[value_col]);
     }
@@ -1486,35 +1546,53 @@ Record read_text(const TextFile& f, const ReadOptions& opt, const std::string& f
         break;
       }
     }
-    if (*header_npts <= 0) fail(f.name, header_npts_line, "NPTS = " + std::to_string(*header_npts) + ": expected > 0");
+    if (*header_npts <= 0)
+      fail(f.name, header_npts_line, "NPTS = " + std::to_string(*header_npts) + ": expected > 0");
     check_count(f.name, rec.accel.size(), *header_npts, header_npts_line, last_line, extra_line);
   }
   if (time_col) {
+    // Uniform sampling: every step within 1 % of the median step (robust to a gap, which is
+    // then reported on its own line); dt from the whole span for its digits.
     const std::size_t n = rows.size();
     if (n < 2) fail(f.name, rows.front().line, "one row: the time column gives no sample interval");
-    const double t0 = rows.front().v[*time_col];
-    const double dt = (rows.back().v[*time_col] - t0) / static_cast<double>(n - 1);
-    if (!(dt > 0.0)) fail(f.name, rows[1].line, "the time column does not increase: expected dt > 0");
-    for (std::size_t k = 0; k < n; ++k) {
-      const double expect = t0 + static_cast<double>(k) * dt;
-      if (std::abs(rows[k].v[*time_col] - expect) > 0.01 * dt) {
-        fail(f.name, rows[k].line, "time " + fmt_g(rows[k].v[*time_col]) + " s: expected " +
-                                       fmt_g(expect) + " s (uniform sampling at dt = " + fmt_g(dt) + " s)");
+    std::vector<double> steps(n - 1);
+    for (std::size_t k = 1; k < n; ++k) {
+      steps[k - 1] = rows[k].v[*time_col] - rows[k - 1].v[*time_col];
+      if (!(steps[k - 1] > 0.0)) {
+        fail(f.name, rows[k].line,
+             "time " + fmt_g(rows[k].v[*time_col]) +
+                 " s does not increase: expected uniform sampling");
       }
     }
+    std::vector<double> sorted = steps;
+    std::nth_element(sorted.begin(),
+                     sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    for (std::size_t k = 1; k < n; ++k) {
+      if (std::abs(steps[k - 1] - median) > 0.01 * median) {
+        fail(f.name, rows[k].line,
+             "time " + fmt_g(rows[k].v[*time_col]) + " s: expected " +
+                 fmt_g(rows[k - 1].v[*time_col] + median) +
+                 " s (uniform sampling at dt = " + fmt_g(median) + " s)");
+      }
+    }
+    const double dt =
+        (rows.back().v[*time_col] - rows.front().v[*time_col]) / static_cast<double>(n - 1);
     rec.dt = dt;
     if (header_dt && std::abs(*header_dt - dt) <= 1.0e-3 * dt) rec.dt = *header_dt;  // more digits
     if (opt.dt && std::abs(*opt.dt - dt) > 1.0e-3 * dt) {
-      throw InputError(f.name, rows.front().line, "dt", "dt = " + fmt_g(*opt.dt) +
-                                                            " s was given but the time column gives " +
-                                                            fmt_g(dt) + " s");
+      throw InputError(
+          f.name, rows.front().line, "dt",
+          "dt = " + fmt_g(*opt.dt) + " s was given but the time column gives " + fmt_g(dt) + " s");
     }
   } else if (opt.dt) {
-    if (!(*opt.dt > 0.0)) throw InputError(f.name, 0, "dt", "dt = " + fmt_g(*opt.dt) + ": expected > 0 s");
+    if (!(*opt.dt > 0.0))
+      throw InputError(f.name, 0, "dt", "dt = " + fmt_g(*opt.dt) + ": expected > 0 s");
     rec.dt = *opt.dt;
   } else if (header_dt) {
     if (!(*header_dt > 0.0)) {
-      fail(f.name, header_dt_line, "dt = " + fmt_g(*header_dt) + ": expected a sample interval > 0 s");
+      fail(f.name, header_dt_line,
+           "dt = " + fmt_g(*header_dt) + ": expected a sample interval > 0 s");
     }
     rec.dt = *header_dt;
   } else {
@@ -1527,7 +1605,9 @@ Record read_text(const TextFile& f, const ReadOptions& opt, const std::string& f
   if (embank && rec.meta.quantity != Quantity::kAcceleration) {
     std::string name;
     const auto factor = kinematic_unit_factor(rec.meta.quantity, embank_unit_name, name);
-    if (!factor) fail(f.name, 1, "unknown unit '" + embank_unit_name + "' for " + quantity_name(rec.meta.quantity));
+    if (!factor)
+      fail(f.name, 1,
+           "unknown unit '" + embank_unit_name + "' for " + quantity_name(rec.meta.quantity));
     rec.meta.file_unit_name = name;
     convert(rec.accel, *factor);
     return rec;
@@ -1550,11 +1630,16 @@ Record read_loaded(const TextFile& f, const ReadOptions& opt) {
     fail(f.name, 1, "empty file: expected a ground-motion record");
   }
   Record rec;
-  if (format == "peer-at2") rec = read_peer(f, opt);
-  else if (format == "knet") rec = read_knet(f, opt);
-  else if (format == "cosmos-v2") rec = read_cosmos(f, opt);
-  else if (format == "usgs-smc") rec = read_smc(f, opt);
-  else if (format == "text" || format == "csv") rec = read_text(f, opt, format);
+  if (format == "peer-at2")
+    rec = read_peer(f, opt);
+  else if (format == "knet")
+    rec = read_knet(f, opt);
+  else if (format == "cosmos-v2")
+    rec = read_cosmos(f, opt);
+  else if (format == "usgs-smc")
+    rec = read_smc(f, opt);
+  else if (format == "text" || format == "csv")
+    rec = read_text(f, opt, format);
   else {
     throw InputError(f.name, 0, "format",
                      "unknown format '" + format +
@@ -1562,9 +1647,9 @@ Record read_loaded(const TextFile& f, const ReadOptions& opt) {
   }
   const bool chooses = format == "cosmos-v2" || format == "text" || format == "csv";
   if (!chooses && !opt.component.empty() && lower(rec.meta.component) != lower(opt.component)) {
-    throw InputError(f.name, 0, "component",
-                     "the file holds component '" + rec.meta.component + "', not '" +
-                         opt.component + "'");
+    throw InputError(
+        f.name, 0, "component",
+        "the file holds component '" + rec.meta.component + "', not '" + opt.component + "'");
   }
   return rec;
 }
@@ -1591,11 +1676,11 @@ Record read_record(const std::filesystem::path& file, const ReadOptions& opt) {
       if (upper(own_rec.meta.component) != upper(opt.component)) {
         const auto sib = knet_sibling(file, opt.component);
         if (!sib) {
-          throw InputError(f.name, 0, "component",
-                           "no component '" + opt.component + "': this file holds " +
-                               own_rec.meta.component + " and " +
-                               fs::path(file).replace_extension("." + upper(opt.component)).string() +
-                               " does not exist");
+          throw InputError(
+              f.name, 0, "component",
+              "no component '" + opt.component + "': this file holds " + own_rec.meta.component +
+                  " and " + fs::path(file).replace_extension("." + upper(opt.component)).string() +
+                  " does not exist");
         }
         ReadOptions o = opt;
         o.format = "knet";
@@ -1634,7 +1719,8 @@ std::vector<Record> read_components(const std::filesystem::path& file, const Rea
 std::string sniff_format(const std::filesystem::path& file) { return sniff(load(file)); }
 
 void write_record(const std::filesystem::path& file, const Record& rec) {
-  if (!(rec.dt > 0.0)) throw InputError(file.string(), 0, "dt", "record dt must be > 0 to be written");
+  if (!(rec.dt > 0.0))
+    throw InputError(file.string(), 0, "dt", "record dt must be > 0 to be written");
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
   if (!out) throw InputError(file.string(), 0, "", "cannot be opened for writing");
   const Quantity q = rec.meta.quantity;
@@ -1683,27 +1769,36 @@ AccelUnit parse_unit(std::string_view text, const std::string& key) {
 
 std::string unit_name(AccelUnit unit) {
   switch (unit) {
-    case AccelUnit::kG: return "g";
-    case AccelUnit::kGal: return "gal";
-    case AccelUnit::kMps2: return "m/s2";
+    case AccelUnit::kG:
+      return "g";
+    case AccelUnit::kGal:
+      return "gal";
+    case AccelUnit::kMps2:
+      return "m/s2";
   }
   return "g";
 }
 
 double unit_to_mps2(AccelUnit unit) {
   switch (unit) {
-    case AccelUnit::kG: return kStandardGravity;
-    case AccelUnit::kGal: return kGalToMps2;
-    case AccelUnit::kMps2: return 1.0;
+    case AccelUnit::kG:
+      return kStandardGravity;
+    case AccelUnit::kGal:
+      return kGalToMps2;
+    case AccelUnit::kMps2:
+      return 1.0;
   }
   return 1.0;
 }
 
 std::string quantity_name(Quantity q) {
   switch (q) {
-    case Quantity::kAcceleration: return "acceleration";
-    case Quantity::kVelocity: return "velocity";
-    case Quantity::kDisplacement: return "displacement";
+    case Quantity::kAcceleration:
+      return "acceleration";
+    case Quantity::kVelocity:
+      return "velocity";
+    case Quantity::kDisplacement:
+      return "displacement";
   }
   return "acceleration";
 }

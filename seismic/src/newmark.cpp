@@ -14,10 +14,7 @@
 namespace embank::seismic {
 namespace {
 
-std::string num(double x) {
-  std::string s = std::to_string(x);
-  return s;
-}
+std::string num(double x) { return std::to_string(x); }
 
 void check_ky_value(double ky_g, const std::string& where) {
   if (!(ky_g > 0.0) || !std::isfinite(ky_g)) {
@@ -34,9 +31,9 @@ double integrate_rigid(std::span<const double> accel, double dt, const YieldAcce
   if (!std::isfinite(opt.scale)) throw InputError("", 0, "scale", "expected a finite scale factor");
   detail::KyTracker t(ky, opt.gravity_mps2);
   const double half_dt = 0.5 * dt;
-  double u = 0.0;       // displacement [m]
-  double v = 0.0;       // relative velocity [m/s]
-  double y = 0.0;       // relative acceleration [m/s2]
+  double u = 0.0;  // displacement [m]
+  double v = 0.0;  // relative velocity [m/s]
+  double y = 0.0;  // relative acceleration [m/s2]
   const bool table = !ky.is_constant();
   if (history) history->assign(accel.size(), 0.0);
   for (std::size_t k = 0; k < accel.size(); ++k) {
@@ -96,14 +93,14 @@ double YieldAcceleration::at(double displacement_m) const {
     return points_.front().ky_g;
   }
   // Last point with displacement < d (strict, so that a step takes the later ky beyond it).
-  const auto it = std::lower_bound(
-      points_.begin(), points_.end(), displacement_m,
-      [](const Point& p, double d) { return p.displacement_m < d; });
+  const auto it = std::lower_bound(points_.begin(), points_.end(), displacement_m,
+                                   [](const Point& p, double d) { return p.displacement_m < d; });
   const std::size_t k = static_cast<std::size_t>(it - points_.begin()) - 1;
   if (k + 1 >= points_.size()) return points_.back().ky_g;
   const Point& p0 = points_[k];
   const Point& p1 = points_[k + 1];
-  const double prop = (displacement_m - p0.displacement_m) / (p1.displacement_m - p0.displacement_m);
+  const double prop =
+      (displacement_m - p0.displacement_m) / (p1.displacement_m - p0.displacement_m);
   return p0.ky_g + (p1.ky_g - p0.ky_g) * prop;
 }
 
@@ -113,8 +110,7 @@ double rigid_block_displacement(std::span<const double> accel_mps2, double dt_s,
 }
 
 std::vector<double> rigid_block_history(std::span<const double> accel_mps2, double dt_s,
-                                        const YieldAcceleration& ky,
-                                        const RigidBlockOptions& opt) {
+                                        const YieldAcceleration& ky, const RigidBlockOptions& opt) {
   std::vector<double> h;
   integrate_rigid(accel_mps2, dt_s, ky, opt, &h);
   return h;
@@ -131,8 +127,7 @@ PolarityDisplacements rigid_block(std::span<const double> accel_mps2, double dt_
 double scale_to_pga(std::span<const double> accel_mps2, double target_pga_g, double gravity_mps2) {
   detail::check_gravity(gravity_mps2);
   if (!(target_pga_g > 0.0) || !std::isfinite(target_pga_g)) {
-    throw InputError("", 0, "scale_pga",
-                     "expected a target PGA > 0 g, got " + num(target_pga_g));
+    throw InputError("", 0, "scale_pga", "expected a target PGA > 0 g, got " + num(target_pga_g));
   }
   double peak = 0.0;
   for (double a : accel_mps2) peak = std::max(peak, std::abs(a));

@@ -25,8 +25,8 @@ using std::numbers::pi;
 // shape cos(pi z / 2H): modal participation L = 2 rho H / pi, modal mass M = rho H / 2,
 // total mass M_tot = rho H (Rathje and Bray 2000; SLAMMER: L = -2 rho H / pi cos(pi)).
 // Only their ratios enter, so rho cancels.
-constexpr double kLOverM = 4.0 / pi;           // L / M
-constexpr double kLOverMtot = 2.0 / pi;        // L / M_tot
+constexpr double kLOverM = 4.0 / pi;              // L / M
+constexpr double kLOverMtot = 2.0 / pi;           // L / M_tot
 constexpr double kL2OverMMtot = 8.0 / (pi * pi);  // L^2 / (M M_tot)
 // Newmark average acceleration, as SLAMMER.
 constexpr double kBeta = 0.25;
@@ -45,7 +45,8 @@ void check_slope(const FlexibleSlope& s) {
   positive(s.height_m, "height", "a height [m]");
   positive(s.vs_slope_mps, "vs_slope", "a shear-wave velocity of the slope [m/s]");
   positive(s.vs_base_mps, "vs_base", "a shear-wave velocity of the base [m/s]");
-  if (!std::isfinite(s.damping)) throw InputError("", 0, "damping", "expected a finite damping ratio");
+  if (!std::isfinite(s.damping))
+    throw InputError("", 0, "damping", "expected a finite damping ratio");
   const double total = s.damping + radiation_damping(s.vs_base_mps, s.vs_slope_mps);
   if (total < 0.0 || total >= 1.0) {
     throw InputError("", 0, "damping",
@@ -92,8 +93,8 @@ struct ModalState {
 /// One step from `prev` under the load going from p1 to p2 [m/s2]. The first step of a
 /// record starts from rest (SLAMMER j == 1). The acceleration comes from equilibrium at the
 /// end of the step (Coupled.solvu) or from the Newmark increment (decoupled d_response).
-ModalState modal_step(const ModalStep& k, const ModalState& prev, double p1, double p2,
-                      bool first, bool acc_from_equilibrium) {
+ModalState modal_step(const ModalStep& k, const ModalState& prev, double p1, double p2, bool first,
+                      bool acc_from_equilibrium) {
   ModalState next;
   if (first) {
     const double du = -kLOverM * (p2 - p1) / k.khat;
@@ -111,8 +112,8 @@ ModalState modal_step(const ModalStep& k, const ModalState& prev, double p1, dou
   if (acc_from_equilibrium) {
     next.acc = (-kLOverM * p2 - 2.0 * k.xi * k.w * next.v - k.w * k.w * next.u) / k.d1;
   } else {
-    const double dacc = 1.0 / (kBeta * k.dt * k.dt) * du - 1.0 / (kBeta * k.dt) * prev.v -
-                        0.5 / kBeta * prev.acc;
+    const double dacc =
+        1.0 / (kBeta * k.dt * k.dt) * du - 1.0 / (kBeta * k.dt) * prev.v - 0.5 / kBeta * prev.acc;
     next.acc = prev.acc + dacc;
   }
   return next;
@@ -148,7 +149,7 @@ double coupled_sliding(std::span<const double> accel, double dt, double scale,
   const bool table = !ky.is_constant();
   auto base = [&](std::size_t j) { return -scale * accel[j]; };
 
-  ModalState cur;                      // modal state at the end of the step
+  ModalState cur;                       // modal state at the end of the step
   double s = 0.0, sd = 0.0, sdd = 0.0;  // sliding displacement, velocity, acceleration
   bool sliding = false;
   for (std::size_t j = 0; j < accel.size(); ++j) {
@@ -302,14 +303,13 @@ ShearBeamState shear_beam_state(std::span<const double> accel_mps2, double dt_s,
     double umax = 0.0;
     equivalent_acceleration(accel_mps2, dt_s, slope.height_m, st.vs_mps, st.damping, opt.scale,
                             &umax);
-    const double strain =
-        opt.effective_strain_ratio * kModeStrainFactor * umax / slope.height_m;
+    const double strain = opt.effective_strain_ratio * kModeStrainFactor * umax / slope.height_m;
     const double g_ratio = hyperbolic_modulus_ratio(strain, slope.ref_strain);
     const double vs_new = slope.vs_slope_mps * std::sqrt(g_ratio);
     const double radiation = radiation_damping(slope.vs_base_mps, vs_new);
     const double soil = hyperbolic_soil_damping(strain, slope.ref_strain);
-    const double dg_pct = std::abs((st.vs_mps * st.vs_mps - vs_new * vs_new) /
-                                   (st.vs_mps * st.vs_mps)) * 100.0;
+    const double dg_pct =
+        std::abs((st.vs_mps * st.vs_mps - vs_new * vs_new) / (st.vs_mps * st.vs_mps)) * 100.0;
     const double dd_pct = std::isnan(prev_soil) ? std::numeric_limits<double>::infinity()
                                                 : std::abs((prev_soil - soil) / prev_soil) * 100.0;
     st.vs_mps = vs_new;

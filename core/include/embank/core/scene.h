@@ -167,13 +167,13 @@ struct ZoneSpec {
 
 /// The base of a section: a layer of wall particles below the `base` curves.
 struct BaseSpec {
-  std::string material;  ///< "" : each wall particle takes its nearest soil particle's
+  std::string material;  ///< "" : each wall particle takes that of the zone across its segment
   MotionSpec motion;     ///< like [[walls]] motion; fixed by default
 };
 
 struct SideSpec {
   SideBoundary type = SideBoundary::kFree;
-  std::string material;  ///< wall particles' material; "" : nearest soil particle's
+  std::string material;  ///< wall particles' material; "" : the zone's across the segment
 };
 
 /// The [geometry] table. With source kSection or kFile the soil comes from the section's

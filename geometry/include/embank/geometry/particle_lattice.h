@@ -1,8 +1,8 @@
 #pragma once
 // The particles a scene is made of, before the solver gives them state: position, kind,
 // material, zone and wall, in their final id order. The geometry module builds it (from
-// the scene's rectangles here; from embankment sections in section.h); the solver only
-// reads it.
+// the scene's rectangles here; from embankment sections in fill.h, for any scene through
+// build.h); the solver only reads it.
 
 #include <cstdint>
 #include <string>
@@ -22,7 +22,7 @@ struct ParticleLattice {
   std::vector<std::int32_t> material; ///< index into scene.materials
   std::vector<std::int32_t> zone;     ///< index into zone_names
   std::vector<std::int32_t> wall;     ///< index into scene.walls for wall particles, else -1
-  std::vector<std::string> zone_names;  ///< bodies, then walls
+  std::vector<std::string> zone_names;  ///< bodies (section: its zones), then walls
 
   std::size_t size() const { return position.size(); }
 };

@@ -13,10 +13,11 @@
 namespace embank::seismic {
 
 struct ReadOptions {
-  std::string format;                 ///< empty: sniffed; else "peer-at2", "knet", "cosmos-v2", "usgs-smc", "text", "csv"
-  std::optional<AccelUnit> unit;      ///< override the unit (plain text/CSV have none in the file)
-  std::optional<double> dt;           ///< [s] sample interval for one-value-per-line text
-  std::string component;              ///< K-NET/KiK-net and multi-component files: which one
+  /// empty: sniffed; else "peer-at2", "knet", "cosmos-v2", "usgs-smc", "text", "csv"
+  std::string format;
+  std::optional<AccelUnit> unit;  ///< override the unit (plain text/CSV have none in the file)
+  std::optional<double> dt;       ///< [s] sample interval for one-value-per-line text
+  std::string component;          ///< K-NET/KiK-net and multi-component files: which one
   /// K-NET/KiK-net: require max |acc| after mean removal to equal the header's
   /// `Max. Acc. (gal)` to 3 decimals (an InputError otherwise). Added for issue 5.
   bool check_header_peak = true;

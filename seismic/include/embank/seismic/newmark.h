@@ -12,7 +12,7 @@
 // 9.80665 like SLAMMER unless a caller asks for another value). Polarity: "normal" applies
 // the record as given, "inverse" applies it times -1; for all three methods the normal
 // polarity slides when the (equivalent) acceleration of the record as given exceeds ky,
-// which is how SLAMMER v1.1's results table defines it. See docs/seismic-screening.md.
+// as SLAMMER v1.1's published results label them. See docs/seismic-screening.md.
 
 #include <span>
 #include <vector>
@@ -27,7 +27,7 @@ class YieldAcceleration {
  public:
   struct Point {
     double displacement_m;  ///< accumulated sliding displacement [m], >= 0
-    double ky_g;            ///< yield acceleration from there on [g], > 0
+    double ky_g;            ///< yield acceleration at that displacement [g], > 0
   };
 
   /// Constant ky [g], > 0.
@@ -132,8 +132,8 @@ struct ShearBeamState {
 
 struct FlexibleResult {
   PolarityDisplacements displacement;  ///< [m]
-  double kmax_g = 0.0;  ///< max |equivalent acceleration| of the final response / g
-  ShearBeamState beam;  ///< final Vs and damping
+  double kmax_g = 0.0;                 ///< max |equivalent acceleration| of the final response / g
+  ShearBeamState beam;                 ///< final Vs and damping
 };
 
 /// Radiation damping of the base, SLAMMER v1.1 (Decoupled.java, after Rathje and Bray):
@@ -146,7 +146,8 @@ double hyperbolic_modulus_ratio(double strain, double ref_strain);
 /// Strain-compatible soil damping ratio of SLAMMER eq_property (Darendeli-type scaling of
 /// the Masing damping of the hyperbolic curve):
 /// D = 0.62 (G/Gmax)^0.1 D_Masing + 0.01, with
-/// D_Masing = (1/pi) [4 (gamma - gamma_r ln((gamma + gamma_r)/gamma_r)) / (gamma^2/(gamma + gamma_r)) - 2].
+/// D_Masing = (1/pi) [4 (gamma - gamma_r ln((gamma + gamma_r)/gamma_r)) / (gamma^2/(gamma +
+/// gamma_r)) - 2].
 double hyperbolic_soil_damping(double strain, double ref_strain);
 
 /// Shear-beam properties for the final response: for linear elastic, Vs = vs_slope and
@@ -168,8 +169,8 @@ std::vector<double> equivalent_acceleration(std::span<const double> accel_mps2, 
 /// sliding starts when HEA > ky g, the relative motion is integrated exactly for HEA varying
 /// linearly over each step, and it stops, dropping that step's increment, when the relative
 /// velocity returns to zero. Returns the final displacement [m].
-double decoupled_sliding(std::span<const double> hea_mps2, double dt_s,
-                         const YieldAcceleration& ky, double gravity_mps2 = kStandardGravity);
+double decoupled_sliding(std::span<const double> hea_mps2, double dt_s, const YieldAcceleration& ky,
+                         double gravity_mps2 = kStandardGravity);
 
 /// Decoupled analysis (Rathje and Bray 2000): both polarities, kmax, final Vs and damping.
 FlexibleResult decoupled_block(std::span<const double> accel_mps2, double dt_s,

@@ -29,13 +29,13 @@ struct RecordMetadata {
   double pretrigger_s = 0.0; ///< K-NET/KiK-net 15 s pre-trigger, else 0
   double header_pga = 0.0;   ///< peak stated by the header in file units (0 if none), for checks
   Quantity quantity = Quantity::kAcceleration;  ///< what `Record::accel` holds (see there)
-  std::string file_unit_name;  ///< the file's unit as embank names it: "g", "gal", "m/s2", "cm/s", "cm", ...
+  std::string file_unit_name;  ///< unit in the file as named by embank: g, gal, m/s2, cm/s, cm...
   std::vector<std::string> processing;  ///< one line per processing step, in order
 };
 
 struct Record {
   double dt = 0.0;                 ///< [s], > 0
-  std::vector<double> accel;       ///< [m/s2], sample k at t = k dt ([m/s] or [m] when meta.quantity says so)
+  std::vector<double> accel;       ///< [m/s2], sample k at t = k dt ([m/s], [m]: see meta.quantity)
   RecordMetadata meta;
 
   std::size_t size() const { return accel.size(); }

@@ -45,9 +45,9 @@ struct NewmarkCommandOptions {
 
 struct NewmarkEmpiricalOptions {
   std::filesystem::path file;
-  double ky_g = 0.0;                 ///< --ky [g], > 0
-  std::optional<double> magnitude;   ///< --magnitude (RS08, BT07)
-  std::optional<double> ts_s;        ///< --ts [s] (BT07, with --magnitude)
+  double ky_g = 0.0;                ///< --ky [g], > 0
+  std::optional<double> magnitude;  ///< --magnitude (RS08, BT07)
+  std::optional<double> ts_s;       ///< --ts [s] (BT07, with --magnitude)
 };
 
 /// One sliding-block analysis of a record already read: the single-command JSON object.

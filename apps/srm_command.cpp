@@ -1,0 +1,62 @@
+#include "srm_command.h"
+
+#include <chrono>
+
+#include "embank/core/scene.h"
+#include "embank/core/version.h"
+#include "embank/geometry/build.h"
+#include "embank/postproc/results_writer.h"
+#include "embank/solver/strength_reduction.h"
+
+namespace embank::app {
+
+nlohmann::json run_srm(const SrmOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Scene input = load_scene(opt.scene);
+  const geometry::BuiltScene built = geometry::build_scene(input);
+  solver::StrengthReductionOptions so;
+  so.srf_low = opt.srf_low;
+  so.srf_high = opt.srf_high;
+  so.materials = opt.materials;
+  const auto res = solver::strength_reduction(built.scene, built.lattice, so);
+  // The failure mechanism: displacement and plastic strain of the last failed run.
+  std::filesystem::create_directories(opt.out_dir);
+  const auto h5 = opt.out_dir / "srm.h5";
+  {
+    postproc::RunHeader h;
+    h.code_version = git_describe();
+    h.scene_toml = scene_to_toml(input);
+    h.scene_json = scene_to_json(input).dump(2);
+    for (const auto& m : input.materials) h.material_names.push_back(m.name);
+    h.zone_names = built.lattice.zone_names;
+    for (std::size_t i = 0; i < built.lattice.size(); ++i) {
+      h.kind.push_back(built.lattice.kind[i]);
+      h.material.push_back(built.lattice.material[i]);
+      h.zone.push_back(built.lattice.zone[i]);
+      h.x0.push_back(built.lattice.position[i][0]);
+      h.x0.push_back(built.lattice.position[i][1]);
+      h.volume.push_back(built.lattice.site_area);
+      h.mass.push_back(built.lattice.site_area * input.materials[static_cast<std::size_t>(built.lattice.material[i])].density);
+    }
+    postproc::ResultsWriter w(h5, h);
+    postproc::Snapshot s;
+    s.stage = "srm_failed";
+    s.count = built.lattice.size();
+    s.extra.push_back({"displacement_magnitude", "m", res.mechanism_displacement.data()});
+    s.extra.push_back({"plastic_strain", "-", res.mechanism_plastic_strain.data()});
+    w.write_snapshot(s);
+    w.set_attribute("status", "completed");
+    w.close();
+  }
+  nlohmann::json j;
+  j["fos"] = res.fos;
+  j["srf_stable"] = res.srf_stable;
+  j["srf_failed"] = res.srf_failed;
+  j["criterion"] = res.criterion;
+  j["runs"] = res.runs.size();
+  j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["results"] = h5.string();
+  return j;
+}
+
+}  // namespace embank::app
