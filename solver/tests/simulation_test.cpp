@@ -312,3 +312,57 @@ TEST(Contact, DroppedBlockReboundsWithLessDissipation) {
 
 }  // namespace
 }  // namespace embank::solver
+
+namespace embank::solver {
+namespace {
+
+// Hard cases: nearly incompressible material and a 100x stiffness contrast between two
+// zones stay stable at the automatic time step (gravity switched on at once, no damping,
+// a few thousand steps), with the energy booked.
+Scene hard_case(double nu_top, double e_ratio) {
+  Scene s = block_scene(3.0, 2.0, 0.1);
+  s.materials[0].poisson_ratio = nu_top;
+  MaterialSpec stiff = s.materials[0];
+  stiff.name = "stiff";
+  stiff.poisson_ratio = 0.3;
+  stiff.youngs_modulus *= e_ratio;
+  s.materials.push_back(stiff);
+  s.bodies[0].y_min = 1.0;  // soft on top
+  BodySpec lower = s.bodies[0];
+  lower.name = "foundation";
+  lower.material = "stiff";
+  lower.y_min = 0.0;
+  lower.y_max = 1.0;
+  s.bodies.push_back(lower);
+  WallSpec base;
+  base.name = "base";
+  base.material = "stiff";
+  base.x_min = 0.0;
+  base.x_max = 3.0;
+  base.y_min = -0.4;
+  base.y_max = 0.0;
+  s.walls.push_back(base);
+  s.physics.gravity = {0.0, -9.81};
+  return s;
+}
+
+void run_hard_case(const Scene& s, int steps) {
+  Simulation sim(s);
+  sim.begin_stage("dynamic");
+  for (int k = 0; k < steps; ++k) sim.step(false, k + 1 == steps);
+  EXPECT_LT(sim.energy().balance_error(), 0.02) << "energy balance";
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+    ASSERT_TRUE(std::isfinite(sim.particles().x[i].x()));
+  }
+}
+
+TEST(HardCases, NearlyIncompressibleIsStableAtTheAutomaticStep) {
+  run_hard_case(hard_case(0.49, 1.0), 3000);
+}
+
+TEST(HardCases, HundredfoldStiffnessContrastIsStable) {
+  run_hard_case(hard_case(0.3, 100.0), 3000);
+}
+
+}  // namespace
+}  // namespace embank::solver

@@ -77,6 +77,23 @@ PY
     "$embank" scene schema --json >"$tmp/schema" || fail "schema --json failed"
     "$py" -c 'import json,sys; json.load(open(sys.argv[1]))' "$tmp/schema" || fail "schema is not JSON"
     ;;
+  seismic_json)
+    # The project's own motion, characterised and screened, each command one JSON object.
+    "$embank" record synth --duration 10 --pga 0.3 --seed 7 -o "$tmp/synth.txt" --json >"$tmp/synth.json" \
+      || fail "record synth failed"
+    "$embank" record info "$tmp/synth.txt" --json >"$tmp/info.json" || fail "record info failed"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert abs(o["pga_g"]-0.3)<1e-6, o["pga_g"]; assert o["npts"]>0' "$tmp/info.json" \
+      || fail "record info JSON: $(cat "$tmp/info.json")"
+    "$embank" record spectrum "$tmp/synth.txt" --periods 0.1,0.5,1.0 --json >"$tmp/spec.json" || fail "record spectrum failed"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert len(o["psa_g"])==3' "$tmp/spec.json" || fail "spectrum JSON"
+    "$embank" newmark "$tmp/synth.txt" --ky 0.1 --json >"$tmp/nm.json" || fail "newmark failed"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert o["method"]=="rigid"; assert o["normal_cm"]>=0 and o["inverse_cm"]>=0' "$tmp/nm.json" \
+      || fail "newmark JSON: $(cat "$tmp/nm.json")"
+    printf 'not a record\n1 2 3\n' >"$tmp/bad.txt"
+    "$embank" record info "$tmp/bad.txt" --json >/dev/null 2>"$tmp/stderr"
+    [ $? -eq 2 ] || fail "a malformed record must exit 2: $(cat "$tmp/stderr")"
+    grep -q "bad.txt" "$tmp/stderr" || fail "the error does not name the file"
+    ;;
   *)
     fail "unknown case $case"
     ;;
