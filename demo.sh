@@ -4,7 +4,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 ./scripts/setup.sh
 ./scripts/build.sh
-scene=scenes/shaken_block/shaken_block.toml
-out=results/shaken_block
+scene=scenes/levee/levee.toml
+out=results/levee
 ./build/bin/embank run "$scene" -o "$out" "$@"
 echo "demo: results in $out/results.h5 (open $out/results.xdmf in ParaView), summary in $out/summary.json"

@@ -14,6 +14,7 @@
 #include "embank/core/version.h"
 #include "embank/seismic/record_commands.h"
 #include "embank/seismic/screening_commands.h"
+#include "embank/geometry/section_command.h"
 #include "srm_command.h"
 #include "run_driver.h"
 #include "verify/verify_driver.h"
@@ -145,6 +146,14 @@ int main(int argc, char** argv) {
   newmark->add_option("--batch", batch, "CSV of analyses, one per row");
   newmark->add_flag("--json", json, "One JSON object");
 
+  // embank section
+  auto* section = app.add_subcommand("section", "Build a scene's particle lattice (HDF5 + XDMF) and report it");
+  std::string section_scene;
+  embank::geometry::SectionOptions section_opt;
+  section->add_option("scene", section_scene, "Scene file")->required();
+  section->add_option("-o,--output", section_opt.out_dir, "Output folder")->capture_default_str();
+  section->add_flag("--json", json, "One JSON object");
+
   // embank srm
   auto* srm = app.add_subcommand("srm", "Factor of safety by strength reduction");
   embank::app::SrmOptions srm_opt;
@@ -229,6 +238,15 @@ int main(int argc, char** argv) {
       return print(embank::seismic::newmark_command(nm));
     }
     if (*srm) return print(embank::app::run_srm(srm_opt));
+    if (*section) {
+      const auto report = embank::geometry::section_command(embank::load_scene(section_scene), section_opt);
+      if (json) {
+        std::cout << report.dump() << std::endl;
+      } else {
+        std::cout << embank::geometry::section_text(report);
+      }
+      return 0;
+    }
     if (*verify) {
       if (!vopt.all && vopt.cases.empty()) {
         throw embank::InputError("", 0, "verify", "name one or more cases, or --all");

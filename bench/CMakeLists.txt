@@ -8,3 +8,6 @@ target_compile_definitions(embank_bench_screening PRIVATE EMBANK_SHARED_DIR="${E
 
 add_executable(embank_bench_records bench_records.cpp)
 target_link_libraries(embank_bench_records PRIVATE embank_seismic benchmark::benchmark embank_warnings embank_tuning)
+
+add_executable(embank_bench_geometry bench_geometry.cpp)
+target_link_libraries(embank_bench_geometry PRIVATE embank_geometry benchmark::benchmark embank_warnings embank_tuning)

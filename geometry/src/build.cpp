@@ -232,7 +232,7 @@ BuiltScene build_scene(const Scene& scene, const BuildOptions& options) {
                                     nz + static_cast<std::int32_t>(w),
                                     scene.material_index(walls[w].material)});
   }
-  const auto material_or_nearest = [&](const std::string& name) {
+  const auto material_or_across = [&](const std::string& name) {
     return name.empty() ? -1 : scene.material_index(name);
   };
   const auto add_wall = [&](const std::string& name, const std::string& material,
@@ -246,13 +246,13 @@ BuiltScene build_scene(const Scene& scene, const BuildOptions& options) {
   };
   const std::size_t first_section_wall = walls.size();
   const std::int32_t base = add_wall("base", g.base.material, g.base.motion);
-  spec.curve_walls.push_back({"base", base, nz + base, material_or_nearest(g.base.material)});
+  spec.curve_walls.push_back({"base", base, nz + base, material_or_across(g.base.material)});
   for (const auto& [side, name] : {std::pair{&g.left, "left"}, std::pair{&g.right, "right"}}) {
     if (side->type == SideBoundary::kFixed) {
       const std::int32_t w = add_wall(name, side->material, MotionSpec{});
-      spec.curve_walls.push_back({name, w, nz + w, material_or_nearest(side->material)});
+      spec.curve_walls.push_back({name, w, nz + w, material_or_across(side->material)});
     } else if (side->type == SideBoundary::kBase) {
-      spec.curve_walls.push_back({name, base, nz + base, material_or_nearest(side->material)});
+      spec.curve_walls.push_back({name, base, nz + base, material_or_across(side->material)});
     }
   }
   for (const WallSpec& w : walls) spec.wall_zone_names.push_back(w.name);

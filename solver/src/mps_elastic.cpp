@@ -90,6 +90,7 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
       n0_i_[i] = std::max(s, 0.5 * n0);
     }
   }
+  plastic_dn_ = kDim / n0;
   d_over_n0_.resize(n);
   for (std::size_t i = 0; i < n; ++i) d_over_n0_[i] = kDim / n0_i_[i];
   for (std::size_t i = 0; i < n; ++i) {
@@ -240,9 +241,14 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       out.pressure[i] = dn * lambda_vol_[i] * dn * th;
       if constexpr (kDamped) out.pressure_damp[i] = beta * dn * lambda_vol_[i] * dn * thd;
       if constexpr (kPlastic) {
-        out.strain[3 * i + 0] = dn * sxx;
-        out.strain[3 * i + 1] = dn * syy;
-        out.strain[3 * i + 2] = dn * sxy;
+        // The plastic branch normalises with the interior n0 (plastic_dn_): its particle
+        // strain and its stress divergence are each other's transpose, and a strain
+        // amplified at a surface (d/n0_i > d/n0) makes the plastic tangent exceed the bond
+        // network's stiffness there, a negative stiffness (measured: a Drucker-Prager block
+        // under gravity blew up at a side particle next to the base; docs/formulation.md).
+        out.strain[3 * i + 0] = plastic_dn_ * sxx;
+        out.strain[3 * i + 1] = plastic_dn_ * syy;
+        out.strain[3 * i + 2] = plastic_dn_ * sxy;
       }
     }
 
@@ -281,10 +287,9 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       if constexpr (kDamped) pdi = out.pressure_damp[i];
       double pxx = 0.0, pyy = 0.0, pxy = 0.0;
       if constexpr (kPlastic) {
-        const double dn = d_over_n0_[i];
-        pxx = dn * out.plastic_stress[3 * i];
-        pyy = dn * out.plastic_stress[3 * i + 1];
-        pxy = dn * out.plastic_stress[3 * i + 2];
+        pxx = plastic_dn_ * out.plastic_stress[3 * i];
+        pyy = plastic_dn_ * out.plastic_stress[3 * i + 1];
+        pxy = plastic_dn_ * out.plastic_stress[3 * i + 2];
       }
       for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
         const Bond& b = bonds[q];
@@ -302,7 +307,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
         if constexpr (kPlastic) {
           // Plastic stress divergence: minus the gradient of V u.S e with
           // S = d/n0_i sig_i + d/n0_j sig_j: -a [S e + (I - e e) S u / |r|].
-          const double dn = d_over_n0_[j];
+          const double dn = plastic_dn_;
           const double* sj = &out.plastic_stress[3 * static_cast<std::size_t>(j)];
           const double txx = pxx + dn * sj[0], tyy = pyy + dn * sj[1], txy = pxy + dn * sj[2];
           const double sex = txx * k.ex + txy * k.ey, sey = txy * k.ex + tyy * k.ey;
@@ -351,7 +356,8 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
   }
 }
 
-void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<double>& strain) const {
+void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<double>& strain,
+                                         bool plastic_normalisation) const {
   const auto n = static_cast<std::int64_t>(ps.size());
   strain.assign(3 * ps.size(), 0.0);
   for (std::int64_t i = 0; i < n; ++i) {
@@ -375,7 +381,7 @@ void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<doub
       eyy += b.a * k.uy * k.ey;
       exy += 0.5 * b.a * (k.ux * k.ey + k.uy * k.ex);
     }
-    const double dn = d_over_n0_[i];
+    const double dn = plastic_normalisation ? plastic_dn_ : d_over_n0_[i];
     strain[3 * i + 0] = dn * exx;
     strain[3 * i + 1] = dn * eyy;
     strain[3 * i + 2] = dn * exy;
@@ -396,7 +402,8 @@ inline void current_plastic_strain(const PlasticState& st, std::size_t i, double
 
 void MpsElasticOperator::strain_stress(const ParticleSet& ps, std::vector<double>& strain,
                                        std::vector<double>& stress, const PlasticState* plastic) const {
-  particle_strain(ps, strain);
+  const bool with_plastic = plastic != nullptr && !plastic->plastic_strain.empty();
+  particle_strain(ps, strain, with_plastic);
   stress.assign(4 * ps.size(), 0.0);
   for (std::size_t i = 0; i < ps.size(); ++i) {
     double e[4] = {strain[3 * i], strain[3 * i + 1], strain[3 * i + 2], 0.0};
@@ -449,7 +456,7 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
   if (plastic == nullptr || plastic->plastic_strain.empty()) return;
   // - eps : C eps^p + 1/2 eps^p : C eps^p per particle.
   std::vector<double> strain;
-  particle_strain(ps, strain);
+  particle_strain(ps, strain, true);
   for (std::size_t i = 0; i < ps.size(); ++i) {
     double p[4];
     current_plastic_strain(*plastic, i, ps.theta[i], p);

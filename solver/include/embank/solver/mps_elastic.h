@@ -98,7 +98,8 @@ class MpsElasticOperator {
 
   /// Particle strain eps_i = d/n0_i sum_j w_ij eps_ij (3 per particle: xx, yy, xy) and the
   /// stress D : eps_i (4 per particle: xx, yy, xy, zz), plane strain, tension positive.
-  /// With a plastic state the stress is D : (eps_i - eps^p_i), the one the return map produced.
+  /// With a plastic state: eps_i normalised with the interior n0 (the plastic branch's
+  /// strain) and the stress D : (eps_i - eps^p_i) that the return map produced.
   void strain_stress(const ParticleSet& ps, std::vector<double>& strain,
                      std::vector<double>& stress, const PlasticState* plastic = nullptr) const;
 
@@ -133,7 +134,7 @@ class MpsElasticOperator {
   template <bool kPeriodic, bool kDamped, bool kPlastic>
   void compute_impl(const ParticleSet& ps, double beta, ForceField& out, const PlasticityHook* plastic) const;
   /// Particle strain eps_i (3 per particle, current frame), serial helper for outputs.
-  void particle_strain(const ParticleSet& ps, std::vector<double>& strain) const;
+  void particle_strain(const ParticleSet& ps, std::vector<double>& strain, bool plastic_normalisation) const;
 
   std::vector<std::int64_t> offset_;  ///< CSR row starts, size n + 1
   std::vector<Bond> bonds_;
@@ -145,6 +146,7 @@ class MpsElasticOperator {
   std::vector<double> n0_i_;          ///< n0 of each particle
   std::vector<std::int32_t> material_;  ///< material of each particle
   std::vector<double> d_over_n0_;     ///< d / n0_i
+  double plastic_dn_ = 0.0;           ///< d / n0 (interior) of the plastic branch
   mutable std::vector<double> half_cos_, half_sin_;  ///< cos, sin of theta_i / 2 (scratch)
   PeriodicX periodic_;
   double re_ = 0.0, n0_ = 0.0;
