@@ -125,7 +125,6 @@ postproc::RunHeader make_header(const Scene& scene, const solver::Simulation& si
   h.scene_toml = scene_to_toml(scene);
   h.scene_json = scene_to_json(scene).dump(2);
   for (const auto& m : scene.materials) h.material_names.push_back(m.name);
-  (void)scene;
   h.zone_names = zone_names;
   const auto& ps = sim.particles();
   for (std::size_t i = 0; i < ps.size(); ++i) {

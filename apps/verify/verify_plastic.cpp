@@ -353,7 +353,7 @@ std::vector<Row> run_srm(bool quick) {
     m.cutting = false;  // the reference is a continuum (FE) analysis
     s.materials.push_back(m);
     s.domain = {-10.0, crest + run + 10.0, -10.0, 2 * height};
-    // Placeholders the lattice fills: one body, two walls (material "soil").
+    // The scene names the body and the two walls that slope_lattice() fills.
     s.bodies.push_back(rectangle_body("slope", "soil", 0.0, crest + run, 0.0, height));
     s.walls.push_back(rectangle_wall("base", "soil", -1.0, crest + run + 1.0, -1.0, 0.0));
     s.walls.push_back(rectangle_wall("back", "soil", -1.0, 0.0, 0.0, height));

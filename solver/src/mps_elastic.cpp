@@ -301,9 +301,9 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
         // by the operator itself. With ue = e.u: d(ue)/dr = g = e + (u - e ue)/|r|,
         // d(ue)/dtheta_i = -1/2 (e x u), and the pair's torque on i is 1/2 Rr0 x dW/du.
         const double ue = k.ux * k.ex + k.uy * k.ey;
-        const double upx = k.ux - k.ex * ue, upy = k.uy - k.ey * ue;
-        const double gxv = k.ex + upx * k.inv, gyv = k.ey + upy * k.inv;
-        const double exu = k.ex * k.uy - k.ey * k.ux;  // e x u
+        const double gxv = k.ex + (k.ux - k.ex * ue) * k.inv, gyv = k.ey + (k.uy - k.ey * ue) * k.inv;
+        const double cru = k.rx * k.uy - k.ry * k.ux;  // r x u
+        const double exu = cru * k.inv;               // e x u
         if constexpr (kPlastic) {
           // Plastic stress divergence: minus the gradient of V u.S e with
           // S = d/n0_i sig_i + d/n0_j sig_j: -a [S e + (I - e e) S u / |r|].
@@ -317,14 +317,13 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
           fy -= b.a * (sey + (suy - k.ey * esu) * k.inv);
           tq -= b.a * (k.rr0x * sey - k.rr0y * sex);
         }
-        // Volumetric part (5): a (P_i + P_j) g; its moment through d(ue)/dtheta.
+        // Volumetric part (5): a (P_i + P_j) g, its moment (P_i + P_j) a (e x u); deviatoric
+        // part (6): b (u + ue g), its moment Rr0 x (u + e ue) = r x u + ue (e x u).
         const double fv = b.a * (pi + out.pressure[j]);
-        // Deviatoric part (6): b (u + ue g); moment Rr0 x (u + e ue) = r x u + ue (e x u).
-        const double dx = b.b * (k.ux + ue * gxv);
-        const double dy = b.b * (k.uy + ue * gyv);
-        fx += fv * gxv + dx;
-        fy += fv * gyv + dy;
-        tq += fv * exu + b.b * ((k.rx * k.uy - k.ry * k.ux) + ue * exu);
+        const double cg = fv + b.b * ue;  // common factor of g and of e x u
+        fx += cg * gxv + b.b * k.ux;
+        fy += cg * gyv + b.b * k.uy;
+        tq += cg * exu + b.b * cru;
         if constexpr (kDamped) {
           const double wij = 0.5 * (om[i] + om[j]);
           const double udx = beta * (v[j].x() - v[i].x() + wij * k.rr0y);
