@@ -391,6 +391,70 @@ std::vector<Row> run_srm(bool quick) {
   return rows;
 }
 
+// ---------------------------------------------------------------------------------------
+// collapse: planar granular column collapse (Lube et al. 2005; validation.md item 8).
+// Cohesionless Drucker-Prager (c = 0, phi = 30 deg), bonds cut on tension, DEM contact
+// with friction 30 deg, a column of width L0 = 1 m and height a L0 against a back wall on
+// a rough base (a fixed wall: contact friction equal to phi), released under gravity.
+// Run-out (L_inf - L0)/L0 against 1.2 a (a < 2.3) or 1.9 a^(2/3); a point passes within a
+// factor 0.7 to 1.5 of the law.
+std::vector<Row> run_collapse(bool quick) {
+  std::vector<Row> rows;
+  const double width = 1.0;
+  const std::vector<double> ratios = quick ? std::vector<double>{1.0} : std::vector<double>{0.5, 1, 2, 3, 4, 6};
+  const double l0 = quick ? 0.1 : 0.05;
+  for (double a : ratios) {
+    const double height = a * width;
+    Scene s;
+    s.title = "granular column collapse";
+    s.lattice.l0 = l0;
+    MaterialSpec m = material("sand", 1e7, 0.3, 1600.0);
+    m.model = "drucker_prager";
+    m.cohesion = 0.0;
+    m.friction_angle = 30.0;
+    m.dilatancy_angle = 0.0;
+    s.materials.push_back(m);
+    s.contact.mode = ContactMode::kOn;
+    s.contact.friction_angle = 30.0;
+    s.contact.restitution = 0.2;
+    const double dy = l0 * std::sqrt(3.0) / 2.0;
+    const double reach = width * (2.0 + 3.0 * a);
+    s.domain = {-1.0, reach + 2.0, -1.0, height + 1.0};
+    s.bodies.push_back(rectangle_body("column", "sand", 0.0, width, 0.0, height));
+    s.walls.push_back(rectangle_wall("base", "sand", -4 * l0, reach + 1.0, -4 * dy, 0.0));
+    s.walls.push_back(rectangle_wall("back", "sand", -4 * l0, 0.0, 0.0, height + 0.5));
+    s.damping.ratio = 0.0;
+    const double t_end = 4.0 * std::sqrt(height / 9.81) + 1.0;
+    s.time.duration = t_end;
+    const auto t0 = std::chrono::steady_clock::now();
+    double runout = 0.0;
+    std::size_t n = 0;
+    std::int64_t steps = 0;
+    try {
+      Simulation sim(s);
+      sim.begin_stage("dynamic");
+      steps = static_cast<std::int64_t>(t_end / sim.time_step().dt);
+      for (std::int64_t k = 0; k < steps; ++k) sim.step(false, false);
+      double front = 0.0;
+      for (std::size_t i = 0; i < sim.particles().size(); ++i)
+        if (sim.particles().is_soil(i)) front = std::max(front, sim.particles().x[i].x() + 0.5 * l0);
+      runout = (front - width) / width;
+      n = sim.particles().size();
+      std::fprintf(stderr, "collapse a = %g: run-out %.3f (law %.3f), %zu bonds cut\n", a, runout,
+                   a < 2.3 ? 1.2 * a : 1.9 * std::pow(a, 2.0 / 3.0), sim.bonds_cut());
+    } catch (const RunError& e) {
+      std::fprintf(stderr, "collapse a = %g: %s\n", a, e.what());
+    }
+    const double law = a < 2.3 ? 1.2 * a : 1.9 * std::pow(a, 2.0 / 3.0);
+    const double ratio = runout / law;
+    // Pass inside [0.7, 1.5]: |ratio - 1.1| <= 0.4.
+    char q[96];
+    std::snprintf(q, sizeof q, "run-out / Lube's law at a = %g (abs, band 0.7..1.5 as |x - 1.1| <= 0.4)", a);
+    rows.push_back(make_row("collapse", q, l0, n, steps, seconds_since(t0), ratio, 1.1, 0.4, true));
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::vector<Case> plastic_cases() {
@@ -400,6 +464,7 @@ std::vector<Case> plastic_cases() {
        run_element},
       {"vertical_cut", "c-only vertical cut: stands at 0.7, collapses at 1.3 times 3.83 c/gamma (validation.md 9b)",
        run_vertical_cut},
+      {"collapse", "planar granular column collapse, run-out against Lube et al. 2005 (validation.md 8)", run_collapse},
       {"srm", "Griffiths and Lane 1999 example 1 slope by strength reduction, FOS about 1.4 (validation.md 7)",
        run_srm},
       {"seed_collapse", "the paper's self-weight collapse, 2 m x 4 m block: clumps, overlap, energy (validation.md 9)",
