@@ -7,7 +7,7 @@
 
 #include "embank/solver/drucker_prager.h"
 #include "embank/core/error.h"
-#include "embank/geometry/lattice.h"
+#include "embank/geometry/build.h"
 #include "embank/solver/simulation.h"
 #include "embank/solver/strength_reduction.h"
 #include "verify.h"
@@ -285,57 +285,9 @@ std::vector<Row> run_seed_collapse(bool quick) {
 
 // ---------------------------------------------------------------------------------------
 // srm: Griffiths and Lane (1999) example 1 by strength reduction (validation.md item 7).
-// Slope H = 10 m, face 2:1, crest 12 m, base at toe level, no foundation: soil polygon
-// (0,0) (32,0) (12,10) (0,10); a fixed base wall below y = 0 and a fixed wall behind x = 0
-// (Griffiths and Lane use rollers there; the slip circle passes the toe and exits on the
-// crest well in front of it).
-
-bool inside_polygon(const std::vector<Vec2>& poly, double x, double y) {
-  bool in = false;
-  for (std::size_t a = 0, b = poly.size() - 1; a < poly.size(); b = a++) {
-    const Vec2& p = poly[a];
-    const Vec2& q = poly[b];
-    if ((p.y() > y) != (q.y() > y) && x < (q.x() - p.x()) * (y - p.y()) / (q.y() - p.y()) + p.x()) in = !in;
-  }
-  return in;
-}
-
-geometry::ParticleLattice slope_lattice(double l0, double height, double crest, double run) {
-  const auto type = LatticeType::kHexagonal;
-  const double dy = geometry::row_spacing(type, l0);
-  const std::vector<Vec2> poly = {Vec2(0, 0), Vec2(crest + run, 0), Vec2(crest, height), Vec2(0, height)};
-  struct Site {
-    geometry::LatticeSite s;
-    std::int32_t kind, zone, wall;
-  };
-  std::vector<Site> sites;
-  const double x_lo = -4 * l0, x_hi = crest + run + 4 * l0;
-  for (const auto& st : geometry::sites_in_rectangle(type, l0, x_lo, x_hi, -4 * dy, height + l0)) {
-    if (st.y < 0.0) {
-      sites.push_back({st, 1, 1, 0});  // base
-    } else if (st.x < 0.0) {
-      if (st.y < height) sites.push_back({st, 1, 2, 1});  // back wall
-    } else if (inside_polygon(poly, st.x, st.y)) {
-      sites.push_back({st, 0, 0, -1});
-    }
-  }
-  std::sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) {
-    return a.s.j != b.s.j ? a.s.j < b.s.j : a.s.i < b.s.i;
-  });
-  geometry::ParticleLattice lat;
-  lat.type = type;
-  lat.l0 = l0;
-  lat.site_area = geometry::site_area(type, l0);
-  lat.zone_names = {"slope", "base", "back"};
-  for (const auto& s : sites) {
-    lat.position.push_back({s.s.x, s.s.y});
-    lat.kind.push_back(s.kind);
-    lat.material.push_back(0);
-    lat.zone.push_back(s.zone);
-    lat.wall.push_back(s.wall);
-  }
-  return lat;
-}
+// The section of scenes/gl1999_slope (built by the geometry module): slope H = 10 m, face
+// 2:1, crest 12 m, base at toe level, no foundation; a fixed base and a fixed side behind
+// the crest (Griffiths and Lane use rollers there; the solver has no sliding wall yet).
 
 std::vector<Row> run_srm(bool quick) {
   std::vector<Row> rows;
@@ -352,26 +304,31 @@ std::vector<Row> run_srm(bool quick) {
     m.dilatancy_angle = 0.0;
     m.cutting = false;  // the reference is a continuum (FE) analysis
     s.materials.push_back(m);
-    s.domain = {-10.0, crest + run + 10.0, -10.0, 2 * height};
-    // The scene names the body and the two walls that slope_lattice() fills.
-    s.bodies.push_back(rectangle_body("slope", "soil", 0.0, crest + run, 0.0, height));
-    s.walls.push_back(rectangle_wall("base", "soil", -1.0, crest + run + 1.0, -1.0, 0.0));
-    s.walls.push_back(rectangle_wall("back", "soil", -1.0, 0.0, 0.0, height));
+    s.geometry.source = GeometrySource::kSection;
+    s.geometry.section.crest_width = crest;
+    s.geometry.section.height = height;
+    s.geometry.section.slope_left = 0.0;
+    s.geometry.section.slope_right = run / height;
+    s.geometry.section.zone = "slope";
+    s.geometry.section.material = "soil";
+    s.geometry.left.type = SideBoundary::kFixed;
+    s.geometry.right.type = SideBoundary::kFree;
+    s.domain = {-crest / 2 - 4.0, crest / 2 + run + 4.0, -5.0, 2 * height};
     s.geostatic.force_tolerance = 1e-4;
     s.geostatic.kinetic_tolerance = 1e-9;
     s.time.duration = 0.0;
+    const geometry::BuiltScene built = geometry::build_scene(s);
     solver::StrengthReductionOptions opt;
     opt.srf_low = 1.0;
     opt.srf_high = 4.0;
     opt.resolution = 0.01;
     opt.max_steps = static_cast<int>(30000.0 / l0);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto lattice = slope_lattice(l0, height, crest, run);
     double fos = 0.0;
-    std::size_t particles = lattice.size();
+    std::size_t particles = built.lattice.size();
     std::int64_t steps = 0;
     try {
-      const auto res = solver::strength_reduction(s, lattice, opt);
+      const auto res = solver::strength_reduction(built.scene, built.lattice, opt);
       std::fprintf(stderr, "srm l0 = %.3g: FOS %.3f (stable %.3f, failed %.3f), %zu runs\n", l0, res.fos,
                    res.srf_stable, res.srf_failed, res.runs.size());
       fos = res.fos;
