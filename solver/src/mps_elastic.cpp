@@ -36,6 +36,15 @@ inline PairKinematics pair_kinematics(const Vec2& xi, const Vec2& xj, double ci,
   return k;
 }
 
+/// The pair kinematics of bond b of particle i outside the force kernel (outputs, energy,
+/// cutting), with the half-angle cosines and sines already in hc, hs.
+inline PairKinematics pair_at(const ParticleSet& ps, std::size_t i, const Bond& b, const double* hc,
+                              const double* hs, const PeriodicX& periodic) {
+  const auto j = static_cast<std::size_t>(b.j);
+  return periodic.enabled ? pair_kinematics<true>(ps.x[i], ps.x[j], hc[i], hs[i], hc[j], hs[j], b, periodic)
+                          : pair_kinematics<false>(ps.x[i], ps.x[j], hc[i], hs[i], hc[j], hs[j], b, periodic);
+}
+
 }  // namespace
 
 double deterministic_sum(const std::vector<double>& values) {
@@ -132,18 +141,15 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
 
 std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
                                                     const std::vector<std::uint8_t>& failing) {
+  update_half_angles(ps);
   std::size_t cut = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (!failing[i]) continue;
-    const double hci = std::cos(0.5 * ps.theta[i]), hsi = std::sin(0.5 * ps.theta[i]);
     for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
       Bond& b = bonds_[static_cast<std::size_t>(q)];
       if (b.a == 0.0 && b.b == 0.0) continue;
       const auto j = static_cast<std::size_t>(b.j);
-      const double hcj = std::cos(0.5 * ps.theta[j]), hsj = std::sin(0.5 * ps.theta[j]);
-      const PairKinematics k = periodic_.enabled
-                                   ? pair_kinematics<true>(ps.x[i], ps.x[j], hci, hsi, hcj, hsj, b, periodic_)
-                                   : pair_kinematics<false>(ps.x[i], ps.x[j], hci, hsi, hcj, hsj, b, periodic_);
+      const PairKinematics k = pair_at(ps, i, b, half_cos_.data(), half_sin_.data(), periodic_);
       if (k.ux * k.ex + k.uy * k.ey <= 0.0) continue;
       Bond& m = bonds_[static_cast<std::size_t>(mirror_[static_cast<std::size_t>(q)])];
       b.a = b.b = m.a = m.b = 0.0;
@@ -355,26 +361,25 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
   }
 }
 
+void MpsElasticOperator::update_half_angles(const ParticleSet& ps) const {
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    half_cos_[i] = std::cos(0.5 * ps.theta[i]);
+    half_sin_[i] = std::sin(0.5 * ps.theta[i]);
+  }
+}
+
 void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<double>& strain,
                                          bool plastic_normalisation) const {
   const auto n = static_cast<std::int64_t>(ps.size());
   strain.assign(3 * ps.size(), 0.0);
-  for (std::int64_t i = 0; i < n; ++i) {
-    half_cos_[i] = std::cos(0.5 * ps.theta[i]);
-    half_sin_[i] = std::sin(0.5 * ps.theta[i]);
-  }
+  update_half_angles(ps);
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     double exx = 0.0, eyy = 0.0, exy = 0.0;
     for (std::int64_t q = offset_[i]; q < offset_[i + 1]; ++q) {
       const Bond& b = bonds_[q];
-      const std::int32_t j = b.j;
       const PairKinematics k =
-          periodic_.enabled
-              ? pair_kinematics<true>(ps.x[i], ps.x[j], half_cos_[i], half_sin_[i], half_cos_[j],
-                                      half_sin_[j], b, periodic_)
-              : pair_kinematics<false>(ps.x[i], ps.x[j], half_cos_[i], half_sin_[i],
-                                       half_cos_[j], half_sin_[j], b, periodic_);
+          pair_at(ps, static_cast<std::size_t>(i), b, half_cos_.data(), half_sin_.data(), periodic_);
       // d/n0 w eps_ij = d/n0 a (u (x) e + e (x) u) / 2
       exx += b.a * k.ux * k.ex;
       eyy += b.a * k.uy * k.ey;
@@ -429,22 +434,14 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
                                                 const PlasticState* plastic) const {
   const auto n = static_cast<std::int64_t>(ps.size());
   e.resize(ps.size());
-  for (std::int64_t i = 0; i < n; ++i) {
-    half_cos_[i] = std::cos(0.5 * ps.theta[i]);
-    half_sin_[i] = std::sin(0.5 * ps.theta[i]);
-  }
+  update_half_angles(ps);
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     double th = 0.0, dev = 0.0;
     for (std::int64_t q = offset_[i]; q < offset_[i + 1]; ++q) {
       const Bond& b = bonds_[q];
-      const std::int32_t j = b.j;
       const PairKinematics k =
-          periodic_.enabled
-              ? pair_kinematics<true>(ps.x[i], ps.x[j], half_cos_[i], half_sin_[i], half_cos_[j],
-                                      half_sin_[j], b, periodic_)
-              : pair_kinematics<false>(ps.x[i], ps.x[j], half_cos_[i], half_sin_[i],
-                                       half_cos_[j], half_sin_[j], b, periodic_);
+          pair_at(ps, static_cast<std::size_t>(i), b, half_cos_.data(), half_sin_.data(), periodic_);
       const double ue = k.ux * k.ex + k.uy * k.ey;
       th += b.a * ue;
       dev += b.b * (k.ux * k.ux + k.uy * k.uy + ue * ue);

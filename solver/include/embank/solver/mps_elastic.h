@@ -133,6 +133,8 @@ class MpsElasticOperator {
  private:
   template <bool kPeriodic, bool kDamped, bool kPlastic>
   void compute_impl(const ParticleSet& ps, double beta, ForceField& out, const PlasticityHook* plastic) const;
+  /// cos and sin of theta_i / 2 into half_cos_, half_sin_ (serial; for the helper passes).
+  void update_half_angles(const ParticleSet& ps) const;
   /// Particle strain eps_i (3 per particle, current frame), serial helper for outputs.
   void particle_strain(const ParticleSet& ps, std::vector<double>& strain, bool plastic_normalisation) const;
 
