@@ -118,28 +118,28 @@ class RunObserver : public solver::Observer {
   double last_energy_error_ = 0.0;
 };
 
-postproc::RunHeader make_header(const Scene& scene, const solver::Simulation& sim,
-                               const std::vector<std::string>& zone_names) {
+
+}  // namespace
+
+postproc::RunHeader run_header(const Scene& scene, const geometry::ParticleLattice& lattice) {
   postproc::RunHeader h;
   h.code_version = git_describe();
   h.scene_toml = scene_to_toml(scene);
   h.scene_json = scene_to_json(scene).dump(2);
   for (const auto& m : scene.materials) h.material_names.push_back(m.name);
-  h.zone_names = zone_names;
-  const auto& ps = sim.particles();
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    h.kind.push_back(static_cast<std::int32_t>(ps.kind[i]));
-    h.material.push_back(ps.material[i]);
-    h.zone.push_back(ps.zone[i]);
-    h.x0.push_back(ps.x0[i].x());
-    h.x0.push_back(ps.x0[i].y());
-    h.volume.push_back(ps.volume[i]);
-    h.mass.push_back(ps.mass[i]);
+  h.zone_names = lattice.zone_names;
+  for (std::size_t i = 0; i < lattice.size(); ++i) {
+    h.kind.push_back(lattice.kind[i]);
+    h.material.push_back(lattice.material[i]);
+    h.zone.push_back(lattice.zone[i]);
+    h.x0.push_back(lattice.position[i][0]);
+    h.x0.push_back(lattice.position[i][1]);
+    h.volume.push_back(lattice.site_area);
+    h.mass.push_back(lattice.site_area *
+                     scene.materials[static_cast<std::size_t>(lattice.material[i])].density);
   }
   return h;
 }
-
-}  // namespace
 
 nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   const auto t0 = Clock::now();
@@ -165,7 +165,7 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
                  m.snap_distance);
   }
   const auto h5 = opt.out_dir / "results.h5";
-  postproc::ResultsWriter writer(h5, make_header(scene, sim, built.lattice.zone_names));
+  postproc::ResultsWriter writer(h5, run_header(scene, built.lattice));
   RunObserver obs(writer, sim, opt.progress);
   // The lattice before gravity; without a geostatic stage the dynamic stage's first
   // snapshot is that state already.

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "embank/core/scene.h"
+#include "embank/geometry/particle_lattice.h"
+#include "embank/postproc/results_writer.h"
 
 namespace embank::app {
 
@@ -15,6 +17,10 @@ struct RunOptions {
   int threads = 0;       ///< 0: OpenMP default
   bool progress = true;  ///< progress bar on a terminal, log lines otherwise
 };
+
+/// The results-file header of a scene (as read, not as built) and its particles: what
+/// `embank run` and `embank srm` write.
+postproc::RunHeader run_header(const Scene& scene, const geometry::ParticleLattice& lattice);
 
 /// Runs the scene; returns the summary (also written to DIR/summary.json). Throws
 /// RunError after flushing the results file when the run goes unstable.

@@ -1,5 +1,7 @@
 #include "srm_command.h"
 
+#include "run_driver.h"
+
 #include <chrono>
 
 #include "embank/core/scene.h"
@@ -23,22 +25,7 @@ nlohmann::json run_srm(const SrmOptions& opt) {
   std::filesystem::create_directories(opt.out_dir);
   const auto h5 = opt.out_dir / "srm.h5";
   {
-    postproc::RunHeader h;
-    h.code_version = git_describe();
-    h.scene_toml = scene_to_toml(input);
-    h.scene_json = scene_to_json(input).dump(2);
-    for (const auto& m : input.materials) h.material_names.push_back(m.name);
-    h.zone_names = built.lattice.zone_names;
-    for (std::size_t i = 0; i < built.lattice.size(); ++i) {
-      h.kind.push_back(built.lattice.kind[i]);
-      h.material.push_back(built.lattice.material[i]);
-      h.zone.push_back(built.lattice.zone[i]);
-      h.x0.push_back(built.lattice.position[i][0]);
-      h.x0.push_back(built.lattice.position[i][1]);
-      h.volume.push_back(built.lattice.site_area);
-      h.mass.push_back(built.lattice.site_area * input.materials[static_cast<std::size_t>(built.lattice.material[i])].density);
-    }
-    postproc::ResultsWriter w(h5, h);
+    postproc::ResultsWriter w(h5, run_header(input, built.lattice));
     postproc::Snapshot s;
     s.stage = "srm_failed";
     s.count = built.lattice.size();
