@@ -26,6 +26,7 @@ find_package(nlohmann_json 3.10 REQUIRED CONFIG)
 find_package(GTest REQUIRED CONFIG)
 find_package(benchmark CONFIG)
 find_package(GSL REQUIRED)
+find_package(Ceres 2.1 REQUIRED CONFIG)  # Ceres::ceres: calibration and circle fits
 # gmsh ships no CMake config and no .pc file (../shared/docs/dependencies.md).
 find_path(GMSH_INCLUDE_DIR NAMES gmsh.h REQUIRED)
 find_library(GMSH_LIBRARY NAMES gmsh REQUIRED)

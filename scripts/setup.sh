@@ -15,6 +15,8 @@ packages=(
   libbenchmark-dev     # bench/
   libgsl-dev           # seismic/: signal processing and special functions
   libgmsh-dev gmsh     # geometry/: embankment sections and .geo/.msh import
+  libceres-dev         # calibration/ and postproc/: least-squares fits, covariance
+  python3-matplotlib python3-h5py python3-numpy  # postproc/: report figures
 )
 
 missing=()
