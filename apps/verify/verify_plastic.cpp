@@ -109,22 +109,29 @@ std::vector<Row> run_element(bool quick) {
     sim.snapshot_fields(f);
     const auto& ps = sim.particles();
     const double re = s.lattice.re_ratio * l0;
-    double sxx = 0, syy = 0, sxy = 0, cnt = 0;
+    // The shear localises in a band (psi < phi: the tangent loses ellipticity) and the rest
+    // of the block unloads elastically, so the check is each particle in plastic flow at the
+    // end (its last return was plastic, f = 0) against Mohr-Coulomb: the plane-strain fit
+    // meets it only when sigma_zz has its flow value (validation.md item 6).
+    const auto& st = sim.plastic_state();
+    double particle_mc = 0.0;
+    std::size_t flowing = 0, interior = 0;
     for (std::size_t i = 0; i < ps.size(); ++i) {
       if (!ps.is_soil(i) || ps.x0[i].y() < re || ps.x0[i].y() > height - re) continue;
-      sxx += f.stress[4 * i];
-      syy += f.stress[4 * i + 1];
-      sxy += f.stress[4 * i + 2];
-      ++cnt;
+      ++interior;
+      if (st.yield_ratio[i] < -1e-9) continue;
+      const double* q = &f.stress[4 * i];
+      const double r_i = std::hypot(0.5 * (q[0] - q[1]), q[2]);
+      const double mc_i = c * std::cos(phi * kDeg) - 0.5 * (q[0] + q[1]) * std::sin(phi * kDeg);
+      particle_mc = std::max(particle_mc, std::abs(r_i / mc_i - 1.0));
+      ++flowing;
     }
-    sxx /= cnt;
-    syy /= cnt;
-    sxy /= cnt;
-    const double center = 0.5 * (sxx + syy), radius = std::hypot(0.5 * (sxx - syy), sxy);
-    const double mc = c * std::cos(phi * kDeg) - center * std::sin(phi * kDeg);
+    std::fprintf(stderr, "element: %d rows, %zu of %zu interior particles in plastic flow at the end\n", n, flowing,
+                 interior);
     const double wall = seconds_since(t0);
-    rows.push_back(make_row("element", "(s1 - s3)/2 vs Mohr-Coulomb c cos phi - (s1 + s3)/2 sin phi (rel)", l0,
-                            ps.size(), steps, wall, radius, mc, 0.01));
+    rows.push_back(make_row("element",
+                            "max over particles in plastic flow of |(s1 - s3)/2 / (c cos phi - (s1 + s3)/2 sin phi) - 1| (abs)",
+                            l0, ps.size(), steps, wall, flowing > 0 ? particle_mc : 1.0, 0.0, 0.01, true));
     rows.push_back(make_row("element", "max f / (kappa + alpha |I1| + sqrt J2) after a return (abs)", l0, ps.size(),
                             steps, wall, std::max(worst_f, 0.0), 0.0, 1e-10, true));
   }

@@ -211,6 +211,11 @@ const Section& scene_schema() {
           choice("fit", "plane_strain", names_of(kYieldFits),
                  "how the Drucker-Prager cone matches Mohr-Coulomb (validation.md item 6)"),
           boolean("cutting", true, "cut bonds for good on tensile failure (drucker_prager)"),
+          real("network_share", 0.01, between(0, true, 1, false), "-",
+               "share s of the bond network's stiffness kept in the modes the particle strain "
+               "does not see (drucker_prager; docs/formulation.md): small values let shear "
+               "bands form (0.01 gives Griffiths and Lane's factor of safety); 1 keeps the whole "
+               "network, which locks them and overestimates strength"),
       },
       .discriminator = "model",
       .variants = {
@@ -227,7 +232,8 @@ const Section& scene_schema() {
                     {.key = "phi"},
                     {.key = "psi"},
                     {.key = "fit"},
-                    {.key = "cutting"}}},
+                    {.key = "cutting"},
+                    {.key = "network_share"}}},
       }};
   static const Section kContact{
       .doc =
@@ -659,6 +665,7 @@ Scene scene_from_tree(const json& t) {
       spec.dilatancy_angle = m.at("psi").get<double>();
       spec.fit = value_of(m.at("fit").get<std::string>(), kYieldFits);
       spec.cutting = m.at("cutting").get<bool>();
+      spec.network_share = m.at("network_share").get<double>();
     }
   }
   {
@@ -1142,6 +1149,7 @@ nlohmann::json scene_to_json(const Scene& s) {
       mj["psi"] = m.dilatancy_angle;
       mj["fit"] = name_of(m.fit, kYieldFits);
       mj["cutting"] = m.cutting;
+      mj["network_share"] = m.network_share;
     }
     j["materials"].push_back(mj);
   }

@@ -45,6 +45,12 @@ inline PairKinematics pair_at(const ParticleSet& ps, std::size_t i, const Bond& 
                           : pair_kinematics<false>(ps.x[i], ps.x[j], hc[i], hs[i], hc[j], hs[j], b, periodic);
 }
 
+/// A : (W B - B W) for symmetric 2x2 A, B (xx, yy, xy), W = [0 -1; 1 0]: the derivative of
+/// A : R B R^T with respect to the rotation angle.
+inline double rotation_rate(const double* a, const double* b) {
+  return 2.0 * (b[2] * (a[1] - a[0]) + (b[0] - b[1]) * a[2]);
+}
+
 }  // namespace
 
 double deterministic_sum(const std::vector<double>& values) {
@@ -76,13 +82,31 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
   material_.assign(ps.material.begin(), ps.material.end());
   lambda_.resize(n);
   mu_.resize(n);
+  network_.resize(n);
+  core_k_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const ElasticConstants& m = materials.at(static_cast<std::size_t>(ps.material[i]));
+    if (!(m.network > 0.0 && m.network <= 1.0))
+      throw std::invalid_argument("MpsElasticOperator: the network share must lie in (0, 1]");
     lambda_[i] = m.lambda;
     mu_[i] = m.mu;
+    network_[i] = m.network;
+    reduced_network_ = reduced_network_ || m.network < 1.0;
+    core_k_[i] = kCoreStiffness * m.mu * (3.0 * m.lambda + 2.0 * m.mu) / (m.lambda + m.mu);
     lambda_vol_[i] = form == OperatorForm::kCorrected ? m.lambda - m.mu / 3.0 : m.lambda;
   }
   const NeighborRows rows = find_neighbors(ps.x0, re, periodic);
+  {
+    // l0: the nearest initial neighbour distance.
+    double r2 = 1e300;
+    for (std::size_t i = 0; i < n; ++i)
+      for (auto q = rows.offset[i]; q < rows.offset[i + 1]; ++q) {
+        const auto j = static_cast<std::size_t>(rows.index[static_cast<std::size_t>(q)]);
+        const double dx = periodic.wrap(ps.x0[j].x() - ps.x0[i].x()), dy = ps.x0[j].y() - ps.x0[i].y();
+        r2 = std::min(r2, dx * dx + dy * dy);
+      }
+    core_distance_ = r2 < 1e299 ? kCoreDistance * std::sqrt(r2) : 0.0;
+  }
   offset_ = rows.offset;
   bonds_.resize(rows.index.size());
   n0_i_.assign(n, n0);
@@ -140,7 +164,11 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
 }
 
 std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
-                                                    const std::vector<std::uint8_t>& failing) {
+                                                    const std::vector<std::uint8_t>& failing,
+                                                    PlasticState* plastic, double min_distance) {
+  const bool rebase = plastic != nullptr && !plastic->plastic_strain.empty();
+  std::vector<double> before;
+  if (rebase) particle_strain(ps, before, true);
   update_half_angles(ps);
   std::size_t cut = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
@@ -151,11 +179,27 @@ std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
       const auto j = static_cast<std::size_t>(b.j);
       const PairKinematics k = pair_at(ps, i, b, half_cos_.data(), half_sin_.data(), periodic_);
       if (k.ux * k.ex + k.uy * k.ey <= 0.0) continue;
+      if (min_distance * k.inv > 1.0) continue;
       Bond& m = bonds_[static_cast<std::size_t>(mirror_[static_cast<std::size_t>(q)])];
       b.a = b.b = m.a = m.b = 0.0;
       ++cut_count_[i];
       ++cut_count_[j];
       ++cut;
+    }
+  }
+  if (rebase && cut > 0) {
+    std::vector<double> after;
+    particle_strain(ps, after, true);
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const double dxx = after[3 * i] - before[3 * i], dyy = after[3 * i + 1] - before[3 * i + 1],
+                   dxy = after[3 * i + 2] - before[3 * i + 2];
+      if (dxx == 0.0 && dyy == 0.0 && dxy == 0.0) continue;
+      // eps^p (reference frame) += R^T (eps_after - eps_before) R.
+      const double c = std::cos(ps.theta[i]), s = std::sin(ps.theta[i]);
+      double* d = &plastic->plastic_strain[4 * i];
+      d[0] += c * c * dxx + 2 * c * s * dxy + s * s * dyy;
+      d[1] += s * s * dxx - 2 * c * s * dxy + c * c * dyy;
+      d[2] += (c * c - s * s) * dxy + c * s * (dyy - dxx);
     }
   }
   return cut;
@@ -165,6 +209,8 @@ void MpsElasticOperator::compute(const ParticleSet& ps, double beta, ForceField&
                                  const PlasticityHook* plastic) const {
   const bool damped = beta > 0.0;
   const bool plast = plastic != nullptr;
+  if (reduced_network_ && !plast)
+    throw std::logic_error("MpsElasticOperator: a network share below 1 needs the plasticity hook");
   // One instantiation per feature set, so a scene pays only for what it uses.
   if (periodic_.enabled) {
     if (damped) {
@@ -201,6 +247,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
   if constexpr (kPlastic) {
     out.strain.resize(3 * ps.size());
     if (out.plastic_stress.size() != 3 * ps.size()) out.plastic_stress.assign(3 * ps.size(), 0.0);
+    out.divergence_stress.resize(3 * ps.size());
   }
   const Vec2* x = ps.x.data();
   const Vec2* v = ps.v.data();
@@ -245,6 +292,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       const double dn = d_over_n0_[i];
       out.vol_strain[i] = dn * th;
       out.pressure[i] = dn * lambda_vol_[i] * dn * th;
+      if constexpr (kPlastic) out.pressure[i] *= network_[i];
       if constexpr (kDamped) out.pressure_damp[i] = beta * dn * lambda_vol_[i] * dn * thd;
       if constexpr (kPlastic) {
         // The plastic branch normalises with the interior n0 (plastic_dn_): its particle
@@ -279,7 +327,19 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
           batch.plastic_stress = out.plastic_stress.data();
           model->update(batch, *plastic->state);
         }
-
+      }
+      // Q_i = C : eps^p_i + (s_i - 1) C : eps_i (the particle stress minus the network's
+      // affine share, with the sign of a plastic stress).
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < n; ++i) {
+        const double* e = &out.strain[3 * i];
+        const double* sp = &out.plastic_stress[3 * i];
+        double* qd = &out.divergence_stress[3 * i];
+        const double f = network_[i] - 1.0;
+        const double la = f * lambda_[i] * (e[0] + e[1]), m2 = f * 2.0 * mu_[i];
+        qd[0] = sp[0] + la + m2 * e[0];
+        qd[1] = sp[1] + la + m2 * e[1];
+        qd[2] = sp[2] + m2 * e[2];
       }
     }
 
@@ -291,11 +351,12 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       const double pi = out.pressure[i];
       double pdi = 0.0;
       if constexpr (kDamped) pdi = out.pressure_damp[i];
-      double pxx = 0.0, pyy = 0.0, pxy = 0.0;
+      double pxx = 0.0, pyy = 0.0, pxy = 0.0, si = 1.0;
       if constexpr (kPlastic) {
-        pxx = plastic_dn_ * out.plastic_stress[3 * i];
-        pyy = plastic_dn_ * out.plastic_stress[3 * i + 1];
-        pxy = plastic_dn_ * out.plastic_stress[3 * i + 2];
+        pxx = plastic_dn_ * out.divergence_stress[3 * i];
+        pyy = plastic_dn_ * out.divergence_stress[3 * i + 1];
+        pxy = plastic_dn_ * out.divergence_stress[3 * i + 2];
+        si = network_[i];
       }
       for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
         const Bond& b = bonds[q];
@@ -314,7 +375,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
           // Plastic stress divergence: minus the gradient of V u.S e with
           // S = d/n0_i sig_i + d/n0_j sig_j: -a [S e + (I - e e) S u / |r|].
           const double dn = plastic_dn_;
-          const double* sj = &out.plastic_stress[3 * static_cast<std::size_t>(j)];
+          const double* sj = &out.divergence_stress[3 * static_cast<std::size_t>(j)];
           const double txx = pxx + dn * sj[0], tyy = pyy + dn * sj[1], txy = pxy + dn * sj[2];
           const double sex = txx * k.ex + txy * k.ey, sey = txy * k.ex + tyy * k.ey;
           const double sux = txx * k.ux + txy * k.uy, suy = txy * k.ux + tyy * k.uy;
@@ -326,10 +387,22 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
         // Volumetric part (5): a (P_i + P_j) g, its moment (P_i + P_j) a (e x u); deviatoric
         // part (6): b (u + ue g), its moment Rr0 x (u + e ue) = r x u + ue (e x u).
         const double fv = b.a * (pi + out.pressure[j]);
-        const double cg = fv + b.b * ue;  // common factor of g and of e x u
-        fx += cg * gxv + b.b * k.ux;
-        fy += cg * gyv + b.b * k.uy;
-        tq += cg * exu + b.b * cru;
+        double bb = b.b;
+        if constexpr (kPlastic) bb *= 0.5 * (si + network_[static_cast<std::size_t>(j)]);
+        const double cg = fv + bb * ue;  // common factor of g and of e x u
+        fx += cg * gxv + bb * k.ux;
+        fy += cg * gyv + bb * k.uy;
+        tq += cg * exu + bb * cru;
+        if constexpr (kPlastic) {
+          if (core_distance_ * k.inv > 1.0 && (b.a != 0.0 || b.b != 0.0)) {
+            // Repulsive core: F_i = -k_core (d_core - |r|) e / V_i (V_i is applied below).
+            const double kc = 2.0 * core_k_[i] * core_k_[static_cast<std::size_t>(j)] /
+                              (core_k_[i] + core_k_[static_cast<std::size_t>(j)]);
+            const double push = kc * (core_distance_ - 1.0 / k.inv) / ps.volume[i];
+            fx -= push * k.ex;
+            fy -= push * k.ey;
+          }
+        }
         if constexpr (kDamped) {
           const double wij = 0.5 * (om[i] + om[j]);
           const double udx = beta * (v[j].x() - v[i].x() + wij * k.rr0y);
@@ -349,9 +422,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       if constexpr (kPlastic) {
         // The plastic stress turns with the particle (it is kept in the particle's frame):
         // -d/dtheta_i of -V eps_i : R sig R^T is V eps_i : (W sig - sig W), W = [0 -1; 1 0].
-        const double* e = &out.strain[3 * i];
-        const double* sp = &out.plastic_stress[3 * i];
-        out.torque[i] += vol * 2.0 * (sp[2] * (e[1] - e[0]) + (sp[0] - sp[1]) * e[2]);
+        out.torque[i] += vol * rotation_rate(&out.strain[3 * i], &out.plastic_stress[3 * i]);
       }
       if constexpr (kDamped) {
         out.force_damp[i] = Vec2(vol * gx, vol * gy);
@@ -450,7 +521,9 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
     e[i] = ps.volume[i] * (0.5 * lambda_vol_[i] * th * th + 0.25 * dev);
   }
   if (plastic == nullptr || plastic->plastic_strain.empty()) return;
-  // - eps : C eps^p + 1/2 eps^p : C eps^p per particle.
+  // s_i U_net,i + (1 - s_i) 1/2 eps : C eps - eps : C eps^p + 1/2 eps^p : C eps^p per
+  // particle: psi(eps, eps^p) + s_i (U_net,i - 1/2 eps : C eps), and half of each bonded
+  // pair's core energy.
   std::vector<double> strain;
   particle_strain(ps, strain, true);
   for (std::size_t i = 0; i < ps.size(); ++i) {
@@ -461,8 +534,24 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
                  sxy = 2 * mu_[i] * p[2], szz = lambda_[i] * trp + 2 * mu_[i] * p[3];
     const double eps_sig = strain[3 * i] * sxx + strain[3 * i + 1] * syy + 2 * strain[3 * i + 2] * sxy;
     const double p_sig = p[0] * sxx + p[1] * syy + 2 * p[2] * sxy + p[3] * szz;
-    e[i] += ps.volume[i] * (-eps_sig + 0.5 * p_sig);
-
+    const double* ei = &strain[3 * i];
+    const double tre = ei[0] + ei[1];
+    const double eps_c_eps = lambda_[i] * tre * tre + 2 * mu_[i] * (ei[0] * ei[0] + ei[1] * ei[1] + 2 * ei[2] * ei[2]);
+    e[i] = network_[i] * e[i] +
+           ps.volume[i] * ((1.0 - network_[i]) * 0.5 * eps_c_eps - eps_sig + 0.5 * p_sig);
+  }
+  update_half_angles(ps);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
+      const Bond& b = bonds_[static_cast<std::size_t>(q)];
+      if (b.a == 0.0 && b.b == 0.0) continue;
+      const PairKinematics k = pair_at(ps, i, b, half_cos_.data(), half_sin_.data(), periodic_);
+      if (core_distance_ * k.inv <= 1.0) continue;
+      const auto j = static_cast<std::size_t>(b.j);
+      const double kc = 2.0 * core_k_[i] * core_k_[j] / (core_k_[i] + core_k_[j]);
+      const double gap = core_distance_ - 1.0 / k.inv;
+      e[i] += 0.25 * kc * gap * gap;
+    }
   }
 }
 

@@ -31,7 +31,10 @@ double max_frequency(LatticeType type, double l0, double re, double n0, const El
     ps.add(Vec2(s.x, s.y), ParticleKind::kSoil, 0, 0, -1, vol, density * vol,
            density * vol * l0 * l0 / 6.0);
   }
-  const MpsElasticOperator op(ps, {m}, re, n0, PeriodicX{});
+  // The full network (s = 1): a network share s < 1 replaces part of the network's energy
+  // by the particle-strain energy it bounds from above (U_net >= 1/2 sum V eps_i : C eps_i,
+  // Plasticity.NetworkEnergyBoundsParticleStrainEnergy), so this frequency is an upper bound.
+  const MpsElasticOperator op(ps, {ElasticConstants{m.lambda, m.mu, 1.0}}, re, n0, PeriodicX{});
   const std::size_t n = ps.size();
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
@@ -90,7 +93,8 @@ Simulation::Simulation(const Scene& scene)
 Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& lattice) : scene_(scene) {
   validate_scene(scene_);
   for (const auto& m : scene_.materials) {
-    elastic_.push_back(ElasticConstants::from_young(m.youngs_modulus, m.poisson_ratio));
+    elastic_.push_back(ElasticConstants::from_young(m.youngs_modulus, m.poisson_ratio,
+                                                    m.model == "linear_elastic" ? 1.0 : m.network_share));
   }
   periodic_ = PeriodicX{scene_.domain.periodic_x, scene_.domain.x_min,
                         scene_.domain.x_max - scene_.domain.x_min};
@@ -447,7 +451,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
         if (!scene_.materials[m].cutting) failing[i] = 0;
       }
       const double before = op_->strain_energy(ps_, &plastic_);
-      const std::size_t cut = op_->cut_stretched_bonds(ps_, failing);
+      const std::size_t cut = op_->cut_stretched_bonds(ps_, failing, &plastic_, contact_ ? contact_->contact_distance() : 0.0);
       if (cut > 0) {
         bonds_cut_ += cut;
         if (contact_) contact_->invalidate();

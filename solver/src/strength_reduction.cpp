@@ -24,6 +24,21 @@ Scene reduce_strength(const Scene& scene, double srf, const std::vector<std::str
 
 namespace {
 
+/// Stops a run (by throwing Runaway) once a soil particle has moved farther than `limit`.
+struct Runaway {};
+class RunawayWatch final : public Observer {
+ public:
+  explicit RunawayWatch(double limit) : limit_(limit) {}
+  void on_progress(const Simulation& sim, double) override {
+    const auto& ps = sim.particles();
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (ps.is_soil(i) && (ps.x[i] - ps.x0[i]).squaredNorm() > limit_ * limit_) throw Runaway{};
+  }
+
+ private:
+  double limit_;
+};
+
 StrengthReductionRun run_one(const Scene& base, const geometry::ParticleLattice& lattice, double srf,
                              const StrengthReductionOptions& opt, StrengthReductionResult* mechanism) {
   // mechanism is never null: the caller's result collects the failure mechanism.
@@ -31,12 +46,25 @@ StrengthReductionRun run_one(const Scene& base, const geometry::ParticleLattice&
   s.geostatic.enabled = true;
   if (opt.max_steps > 0) s.geostatic.max_steps = opt.max_steps;
   Simulation sim(s, lattice);
-  const GeostaticResult g = sim.run_geostatic(nullptr);
   StrengthReductionRun r;
   r.srf = srf;
-  r.failed = !g.converged;
-  r.steps = g.steps;
   const auto& ps = sim.particles();
+  double y_lo = 1e300, y_hi = -1e300;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (!ps.is_soil(i)) continue;
+    y_lo = std::min(y_lo, ps.x0[i].y());
+    y_hi = std::max(y_hi, ps.x0[i].y());
+  }
+  RunawayWatch watch(opt.runaway_fraction * std::max(y_hi - y_lo, 1e-300));
+  const std::int64_t steps_before = sim.total_steps();
+  try {
+    const GeostaticResult g = sim.run_geostatic(opt.runaway_fraction > 0.0 ? &watch : nullptr);
+    r.failed = !g.converged;
+  } catch (const Runaway&) {
+    r.failed = true;
+    r.runaway = true;
+  }
+  r.steps = sim.total_steps() - steps_before;
   for (std::size_t i = 0; i < ps.size(); ++i)
     if (ps.is_soil(i)) r.max_displacement = std::max(r.max_displacement, (ps.x[i] - ps.x0[i]).norm());
   // Each failed run is closer to the factor of safety than the previous failed one (the
@@ -68,6 +96,9 @@ StrengthReductionResult strength_reduction(const Scene& scene, const geometry::P
   res.criterion =
       "non-convergence of the geostatic stage (force ratio and kinetic ratio not under their "
       "tolerances within max_steps)";
+  if (opt.runaway_fraction > 0.0)
+    res.criterion += ", or runaway displacement (a soil particle moves more than " +
+                     std::to_string(opt.runaway_fraction) + " x the soil height)";
   auto run = [&](double srf) {
     StrengthReductionRun r = run_one(scene, lattice, srf, opt, &res);
     res.total_steps += r.steps;

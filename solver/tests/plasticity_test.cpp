@@ -27,10 +27,14 @@ MaterialParameters never_yields(double e, double nu) {
 // With a frozen plastic strain the force and torque are still minus the energy gradient,
 // for positions and rotations at finite strain, and forces and torques balance (momentum
 // is conserved).
-TEST(Plasticity, FrozenPlasticStrainIsConservativeAndBalanced) {
+// Checked for the full network (s = 1) and the continuum share (s = 0.01), with one pair
+// pushed inside the bonded-pair core.
+class FrozenPlastic : public ::testing::TestWithParam<double> {};
+
+TEST_P(FrozenPlastic, IsConservativeAndBalanced) {
   Block b = make_block(LatticeType::kHexagonal, 12, 10);
   const double e = 3.0, nu = 0.25;
-  const auto mat = ElasticConstants::from_young(e, nu);
+  const auto mat = ElasticConstants::from_young(e, nu, GetParam());
   MpsElasticOperator op(b.ps, {mat}, b.re, b.n0, PeriodicX{}, OperatorForm::kCorrected, NumberDensity::kParticle);
   const auto model = make_material_model(never_yields(e, nu));
   PlasticState st;
@@ -42,6 +46,10 @@ TEST(Plasticity, FrozenPlasticStrainIsConservativeAndBalanced) {
     b.ps.x[i] = b.ps.x0[i] + Vec2(u(rng), u(rng));
     b.ps.theta[i] = u(rng);
   }
+  // The centre particle halfway to its first neighbour: inside the core (0.7 l0).
+  const auto nb = static_cast<std::size_t>(op.bonds()[static_cast<std::size_t>(op.offset()[b.center])].j);
+  b.ps.x[b.center] = 0.5 * (b.ps.x0[b.center] + b.ps.x[nb]);
+  ASSERT_LT((b.ps.x[nb] - b.ps.x[b.center]).norm(), kCoreDistance * (b.ps.x0[nb] - b.ps.x0[b.center]).norm());
   PlasticityHook hook{{model.get()}, &st};
   ForceField f;
   op.compute(b.ps, 0.0, f, &hook);
@@ -68,6 +76,71 @@ TEST(Plasticity, FrozenPlasticStrainIsConservativeAndBalanced) {
       EXPECT_NEAR(-(ep - em) / (2 * h), c < 2 ? f.force[i][c] : f.torque[i], 1e-7 * ref) << i << " " << c;
     }
   }
+}
+
+INSTANTIATE_TEST_SUITE_P(Plasticity, FrozenPlastic, ::testing::Values(1.0, 0.01));
+
+// The bond network's energy bounds the particle-strain energy from above,
+// U_net >= 1/2 sum_i V eps_i : C eps_i (interior n0 in eps_i), for any displacement: so
+// replacing a share 1 - s of U_net by it (a network share s < 1) cannot raise the highest
+// frequency above the full network's (the time step's bound) and the stabilised part
+// s (U_net - U_aff) is never negative. Random small displacements and spins.
+TEST(Plasticity, NetworkEnergyBoundsParticleStrainEnergy) {
+  for (int trial = 0; trial < 20; ++trial) {
+    Block b = make_block(LatticeType::kHexagonal, 14, 12);
+    const double e = 5.0, nu = trial % 2 == 0 ? 0.3 : 0.05;  // lambda' < 0 for nu < 1/8
+    MpsElasticOperator full(b.ps, {ElasticConstants::from_young(e, nu)}, b.re, b.n0, PeriodicX{},
+                            OperatorForm::kCorrected, NumberDensity::kParticle);
+    MpsElasticOperator affine(b.ps, {ElasticConstants::from_young(e, nu, 1e-12)}, b.re, b.n0, PeriodicX{},
+                              OperatorForm::kCorrected, NumberDensity::kParticle);
+    const auto model = make_material_model(never_yields(e, nu));
+    PlasticState st;
+    st.resize(b.ps.size());
+    std::mt19937_64 rng(100 + static_cast<unsigned>(trial));
+    std::uniform_real_distribution<double> u(-1e-6, 1e-6);
+    for (std::size_t i = 0; i < b.ps.size(); ++i) {
+      b.ps.x[i] = b.ps.x0[i] + Vec2(u(rng), u(rng));
+      b.ps.theta[i] = u(rng);
+    }
+    // With s -> 0 and eps^p = 0 the energy is U_aff alone.
+    const double u_net = full.strain_energy(b.ps);
+    const double u_aff = affine.strain_energy(b.ps, &st);
+    EXPECT_GT(u_aff, 0.0);
+    EXPECT_GE(u_net, u_aff) << "trial " << trial;
+  }
+}
+
+// Cutting bonds shifts the plastic strain of the particles that lost them so that their
+// stress is unchanged: a cut moves deformation between bonds, it does not load particles.
+// In a uniformly stretched block the energy released is positive and small.
+TEST(Plasticity, CuttingKeepsTheParticleStress) {
+  Block b = make_block(LatticeType::kHexagonal, 12, 10);
+  const double e = 3.0, nu = 0.25;
+  MpsElasticOperator op(b.ps, {ElasticConstants::from_young(e, nu, 0.01)}, b.re, b.n0, PeriodicX{},
+                        OperatorForm::kCorrected, NumberDensity::kParticle);
+  PlasticState st;
+  st.resize(b.ps.size());
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  for (std::size_t i = 0; i < b.ps.size(); ++i) {
+    b.ps.x[i] = b.ps.x0[i] * 1.01 + Vec2(u(rng), u(rng));  // stretched: bonds to cut
+    b.ps.theta[i] = 0.3 * u(rng);
+  }
+  std::vector<double> strain, before, after;
+  op.strain_stress(b.ps, strain, before, &st);
+  const double e_before = op.strain_energy(b.ps, &st);
+  std::vector<std::uint8_t> failing(b.ps.size(), 0);
+  failing[b.center] = 1;
+  failing[3] = 1;
+  const std::size_t cut = op.cut_stretched_bonds(b.ps, failing, &st);
+  ASSERT_GT(cut, 3u);
+  op.strain_stress(b.ps, strain, after, &st);
+  double scale = 0.0;
+  for (double v : before) scale = std::max(scale, std::abs(v));
+  for (std::size_t k = 0; k < before.size(); ++k) EXPECT_NEAR(after[k], before[k], 1e-12 * scale) << k / 4;
+  const double released = e_before - op.strain_energy(b.ps, &st);
+  EXPECT_GT(released, 0.0);
+  EXPECT_LT(released, 0.05 * e_before);
 }
 
 // A uniform plastic strain equal to the applied affine strain leaves interior particles

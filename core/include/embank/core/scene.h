@@ -32,6 +32,7 @@ struct MaterialSpec {
   double dilatancy_angle = 0.0;          ///< psi [deg], in [0, phi]
   YieldFit fit = YieldFit::kPlaneStrain;
   bool cutting = true;                   ///< bonds are cut on tensile failure (apex return)
+  double network_share = 0.01;           ///< s: bond network stiffness kept in non-affine modes
 };
 
 /// DEM contact between particles that are not bonded (never were, or cut). Active only

@@ -41,12 +41,20 @@ inline double mps_weight(double r, double re) { return (r > 0.0 && r < re) ? re 
 
 enum class OperatorForm { kPaper, kCorrected };
 
+/// The bonded-pair core of the plastic branch: distance / l0 and stiffness / E.
+constexpr double kCoreDistance = 0.7;
+constexpr double kCoreStiffness = 0.2;
+
 /// Elastic constants of one material, plane strain.
 struct ElasticConstants {
   double lambda = 0.0;  ///< [Pa]
   double mu = 0.0;      ///< [Pa]
-  static ElasticConstants from_young(double e, double nu) {
-    return {e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu))};
+  /// s: the share of the bond network's stiffness a plastic material keeps in the modes
+  /// its particle strain does not see (docs/formulation.md, "Plasticity"); 1 for elastic
+  /// materials. Below 1 the operator needs the plasticity hook.
+  double network = 1.0;
+  static ElasticConstants from_young(double e, double nu, double network = 1.0) {
+    return {e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu)), network};
   }
 };
 
@@ -59,9 +67,19 @@ struct Bond {
 };
 
 /// Plasticity between the two passes: the material models (nullptr for elastic materials)
-/// and the state they update. With a hook the operator adds the divergence of the plastic
-/// stress, F_i -= V sum_j w/|r0| (d/n0_i sig^p_i + d/n0_j sig^p_j) e_ij, the gradient of
-/// -sum_i V eps_i : sig^p_i (docs/formulation.md).
+/// and the state they update. With a hook the strain energy is
+///   sum_i V psi(eps_i, eps^p_i) + sum_i s_i (U_net,i - V/2 eps_i : C eps_i),
+/// psi = 1/2 (eps - eps^p) : C (eps - eps^p), eps_i the particle strain, U_net,i particle
+/// i's share of the bond network's energy and s_i its material's network share: the
+/// particle stress C : (eps_i - eps^p_i) carries every mode the particle strain sees, and
+/// the network only the rest, scaled by s (s = 1: the network everywhere, with the plastic
+/// stress divergence subtracted). The operator adds the divergence of
+/// Q_i = C : eps^p_i + (s_i - 1) C : eps_i, F_i -= V sum_j w/|r0| (d/n0 Q_i + d/n0 Q_j) e_ij,
+/// the gradient of -sum_i V eps_i : Q_i for frozen Q (docs/formulation.md).
+/// A network share below 1 leaves bonded pairs free to collapse onto each other in large
+/// flow, so the plastic branch adds a repulsive core to bonded pairs closer than
+/// d_core = kCoreDistance l0: U = 1/2 k_core (d_core - |r|)^2, k_core = kCoreStiffness E
+/// (harmonic mean of the pair), part of strain_energy.
 struct PlasticityHook {
   std::vector<const MaterialModel*> models;  ///< per material index
   PlasticState* state = nullptr;
@@ -78,6 +96,7 @@ struct ForceField {
   std::vector<double> pressure_damp;  ///< the same for the damping rates
   std::vector<double> strain;          ///< total particle strain, 3 per particle (with plasticity)
   std::vector<double> plastic_stress;  ///< C : eps^p, 3 per particle, current frame (with plasticity)
+  std::vector<double> divergence_stress;  ///< Q_i, 3 per particle, current frame (with plasticity)
 };
 
 class MpsElasticOperator {
@@ -114,9 +133,15 @@ class MpsElasticOperator {
                               const PlasticState* plastic = nullptr) const;
 
   /// Cuts, for good, the bonds of each particle with failing[i] != 0 that are stretched
-  /// (u_ij . e_ij > 0): both directions get zero weight. Returns the number of bonds cut.
-  /// Deterministic (particles in id order); call between steps.
-  std::size_t cut_stretched_bonds(const ParticleSet& ps, const std::vector<std::uint8_t>& failing);
+  /// (u_ij . e_ij > 0) and at least min_distance long (the contact distance: a pair cut
+  /// closer than that would enter contact already compressed, its spring energy coming
+  /// from nowhere): both directions get zero weight. Returns the number of bonds cut.
+  /// With a plastic state, the plastic strain of every particle that lost a bond is shifted
+  /// by the change of its particle strain, so that its elastic strain, and its stress, are
+  /// those before the cut: a cut changes which bonds carry the particle's deformation, not
+  /// its stress. Deterministic (particles in id order); call between steps.
+  std::size_t cut_stretched_bonds(const ParticleSet& ps, const std::vector<std::uint8_t>& failing,
+                                  PlasticState* plastic = nullptr, double min_distance = 0.0);
   /// Whether bond q (an index into bonds()) is still active.
   bool bond_alive(std::size_t q) const { return bonds_[q].a != 0.0 || bonds_[q].b != 0.0; }
   /// Bonds cut so far that had particle i at one end.
@@ -148,6 +173,10 @@ class MpsElasticOperator {
   std::vector<double> n0_i_;          ///< n0 of each particle
   std::vector<std::int32_t> material_;  ///< material of each particle
   std::vector<double> d_over_n0_;     ///< d / n0_i
+  std::vector<double> network_;       ///< s_i, the network share of each particle
+  std::vector<double> core_k_;        ///< k_core of each particle's bonded-pair core [Pa]
+  double core_distance_ = 0.0;        ///< d_core [m]: bonded pairs closer than it repel
+  bool reduced_network_ = false;      ///< some s_i < 1: only valid with the plasticity hook
   double plastic_dn_ = 0.0;           ///< d / n0 (interior) of the plastic branch
   mutable std::vector<double> half_cos_, half_sin_;  ///< cos, sin of theta_i / 2 (scratch)
   PeriodicX periodic_;

@@ -6,7 +6,10 @@
 //
 // Failure criterion (stated in results): the geostatic stage does not reach its force and
 // kinetic-energy tolerances within the step limit ("non-convergence", the criterion of
-// Griffiths and Lane), i.e. the particles keep moving under constant gravity.
+// Griffiths and Lane), or a soil particle moves farther than runaway_fraction times the
+// soil's height before it does (runaway displacement). The second stops a failing mass
+// early: the particle model's bond network can re-stabilise a mass that has slid far, and a
+// mass running off the domain is a failure, not an error.
 
 #include <functional>
 #include <string>
@@ -23,11 +26,16 @@ struct StrengthReductionOptions {
   double resolution = 0.01;  ///< bisection stops when high - low <= resolution
   std::vector<std::string> materials;  ///< materials to reduce; empty: every drucker_prager one
   int max_steps = 0;         ///< geostatic step limit per run; 0: the scene's
+  /// A run fails once a soil particle has moved more than this fraction of the soil's
+  /// height (checked at each progress report of the stage, every 500 steps); 0 turns the
+  /// runaway criterion off.
+  double runaway_fraction = 0.05;
 };
 
 struct StrengthReductionRun {
   double srf = 0.0;
   bool failed = false;
+  bool runaway = false;  ///< failed by the runaway displacement criterion
   std::int64_t steps = 0;
   double max_displacement = 0.0;  ///< [m] of soil particles at the end
 };
