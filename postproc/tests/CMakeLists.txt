@@ -1,1 +1,4 @@
 embank_add_test(postproc_tests SOURCES results_writer_test.cpp LIBS embank_postproc hdf5::hdf5 LABELS unit)
+embank_add_test(stability_tests SOURCES stability_test.cpp LIBS embank_stability
+  LABELS unit)
+target_compile_definitions(stability_tests PRIVATE EMBANK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,150 @@
+// Bishop's simplified method against published and analytic references:
+//  * Griffiths and Lane (1999) example 1 (validation.md item 7): the Bishop and
+//    Morgenstern chart gives FOS 1.38 for the 2:1, 10 m slope with c' = 10 kPa,
+//    phi' = 20 deg, gamma = 20 kN/m3 and a firm base at the toe; within 2 %.
+//  * Taylor (1937) phi = 0 stability numbers N = c / (gamma H F) for toe circles, which
+//    are critical for slope angles above 53 deg: 0.191 at 60 deg and 0.219 at 75 deg
+//    (Taylor's chart as tabulated in e.g. Craig's Soil Mechanics); within 2 %.
+//  * A dry cohesionless slope: the critical surface is infinitely shallow and the FOS
+//    tends to the infinite-slope value tan(phi) / tan(beta); within 2 %.
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "embank/core/error.h"
+#include "embank/core/scene.h"
+#include "embank/postproc/stability.h"
+
+using namespace embank;
+using namespace embank::postproc;
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+/// A slope of height h rising from a firm base at y = 0: crest from x = -w to 0, face down
+/// to the toe at (h n, 0); facing +x (or -x when mirrored).
+StabilityModel slope_model(double h, double n, double w, double gamma, double c, double phi,
+                           bool mirror = false) {
+  StabilityModel m;
+  StabilityZone z;
+  z.name = "slope";
+  z.unit_weight = gamma;
+  z.cohesion = c;
+  z.friction_angle = phi;
+  z.polygon = {{-w, 0.0}, {h * n, 0.0}, {0.0, h}, {-w, h}};
+  if (mirror) {
+    for (auto& p : z.polygon) p[0] = -p[0];
+  }
+  m.zones.push_back(z);
+  return m;
+}
+
+std::filesystem::path source_dir() { return EMBANK_SOURCE_DIR; }
+
+}  // namespace
+
+TEST(Stability, GriffithsLaneExample1FromTheScene) {
+  const Scene s = load_scene(source_dir() / "scenes/gl1999_slope/gl1999_slope.toml");
+  const StabilityModel m = stability_model(s);
+  ASSERT_EQ(m.zones.size(), 1u);
+  EXPECT_NEAR(m.zones[0].unit_weight, 20.0e3, 1.0);
+  const StabilityResult r = critical_circle(m, {});
+  ASSERT_TRUE(r.critical.valid);
+  EXPECT_NEAR(r.critical.fos, 1.38, 0.02 * 1.38);
+  EXPECT_EQ(r.critical.direction, +1);
+  // Near the toe (x = 26 m, y = 0), the lowest point on or above the firm base y = 0.
+  EXPECT_GT(r.critical.exit[0], 25.0);
+  EXPECT_LE(r.critical.exit[0], 26.0);
+  EXPECT_GE(r.critical.circle.yc - r.critical.circle.r, -1e-6);
+  EXPECT_GT(r.critical.entry[0], -6.0);
+  EXPECT_LT(r.critical.entry[0], 6.0);  // behind the crest edge
+}
+
+TEST(Stability, TaylorPhiZeroToeCircles) {
+  const double h = 10.0, gamma = 20.0e3, c = 30.0e3;
+  for (const auto& [beta, ns] : {std::pair{60.0, 0.191}, std::pair{75.0, 0.219}}) {
+    const StabilityModel m = slope_model(h, 1.0 / std::tan(beta * kDeg), 30.0, gamma, c, 0.0);
+    const StabilityResult r = critical_circle(m, {});
+    ASSERT_TRUE(r.critical.valid);
+    const double expected = c / (ns * gamma * h);
+    EXPECT_NEAR(r.critical.fos, expected, 0.02 * expected) << "beta " << beta;
+  }
+}
+
+TEST(Stability, CohesionlessSlopeTendsToTheInfiniteSlope) {
+  const double n = 2.0, phi = 30.0;
+  const StabilityModel m = slope_model(10.0, n, 10.0, 20.0e3, 0.0, phi);
+  const StabilityResult r = critical_circle(m, {});
+  ASSERT_TRUE(r.critical.valid);
+  const double inf = std::tan(phi * kDeg) * n;
+  EXPECT_GE(r.critical.fos, inf * (1.0 - 1e-3));  // a circle can only be worse
+  EXPECT_NEAR(r.critical.fos, inf, 0.02 * inf);
+}
+
+TEST(Stability, MirroredSlopeGivesTheSameCircle) {
+  const StabilityModel right = slope_model(10.0, 2.0, 12.0, 20.0e3, 10.0e3, 20.0);
+  const StabilityModel left = slope_model(10.0, 2.0, 12.0, 20.0e3, 10.0e3, 20.0, true);
+  const CircleResult a = critical_circle(right, {}).critical;
+  const CircleResult b = critical_circle(left, {}).critical;
+  ASSERT_TRUE(a.valid && b.valid);
+  EXPECT_EQ(a.direction, +1);
+  EXPECT_EQ(b.direction, -1);
+  EXPECT_NEAR(a.fos, b.fos, 2e-3 * a.fos);
+  EXPECT_NEAR(a.circle.xc, -b.circle.xc, 0.2);
+  EXPECT_NEAR(a.circle.yc, b.circle.yc, 0.2);
+  // One circle evaluated directly in either frame gives one FOS.
+  const CircleResult a2 = bishop_circle(right, a.circle, +1, a.entry[0], a.exit[0], 0.0, 200);
+  const CircleResult b2 = bishop_circle(left, {-a.circle.xc, a.circle.yc, a.circle.r}, -1,
+                                        -a.entry[0], -a.exit[0], 0.0, 200);
+  ASSERT_TRUE(a2.valid && b2.valid);
+  EXPECT_NEAR(a2.fos, b2.fos, 1e-3 * a2.fos);
+}
+
+TEST(Stability, PseudoStaticAndYieldCoefficient) {
+  const StabilityModel m = slope_model(10.0, 2.0, 12.0, 20.0e3, 10.0e3, 20.0);
+  StabilityOptions o;
+  const double f0 = critical_circle(m, o).critical.fos;
+  o.kh = 0.1;
+  const double f1 = critical_circle(m, o).critical.fos;
+  EXPECT_LT(f1, f0);
+  const YieldResult y = yield_coefficient(m, {});
+  EXPECT_GT(y.ky, 0.0);
+  EXPECT_LT(y.ky, 1.0);
+  o.kh = y.ky;
+  EXPECT_NEAR(critical_circle(m, o).critical.fos, 1.0, 2e-3);
+  // The pseudo-static FOS of one circle: the kh term only adds to the driving moment.
+  const CircleResult c = critical_circle(m, {}).critical;
+  const CircleResult c1 = bishop_circle(m, c.circle, +1, c.entry[0], c.exit[0], 0.1, 200);
+  ASSERT_TRUE(c1.valid);
+  EXPECT_LT(c1.fos, c.fos);
+}
+
+TEST(Stability, WeightAndAreaOfACircleAreExact) {
+  // A flat-topped block 0..40 x 0..10 and a circle centred on its top at (20, 10) of
+  // radius 5: the sliding mass is a half disc (area pi r^2 / 2).
+  StabilityModel m;
+  StabilityZone z;
+  z.unit_weight = 1.0;
+  z.cohesion = 1.0;
+  z.polygon = {{0.0, 0.0}, {40.0, 0.0}, {40.0, 10.0}, {0.0, 10.0}};
+  m.zones.push_back(z);
+  const CircleResult r = bishop_circle(m, {20.0, 10.0, 5.0}, +1, 15.0, 25.0, 0.0, 2000);
+  // A half disc on a flat top drives nothing: the circle is invalid (no driving moment).
+  EXPECT_FALSE(r.valid);
+  // With kh the same segment slides: its area is the circular segment under y = 10.
+  const double rr = std::hypot(5.0, 2.0), half = std::acos(2.0 / rr);
+  const CircleResult q = bishop_circle(m, {20.0, 12.0, rr}, +1, 15.0, 25.0, 0.1, 4000);
+  ASSERT_TRUE(q.valid);
+  const double segment = 0.5 * rr * rr * (2.0 * half - std::sin(2.0 * half));
+  EXPECT_NEAR(q.area, segment, 1e-4 * segment);
+  EXPECT_NEAR(q.weight, q.area, 1e-9);
+}
+
+TEST(Stability, RefusesASceneWithoutStrength) {
+  Scene s = load_scene(source_dir() / "scenes/gl1999_slope/gl1999_slope.toml");
+  s.materials[0].model = "linear_elastic";
+  EXPECT_THROW(stability_model(s), InputError);
+}
