@@ -16,6 +16,7 @@
 #include "embank/seismic/screening_commands.h"
 #include "embank/geometry/section_command.h"
 #include "srm_command.h"
+#include "stability_command.h"
 #include "run_driver.h"
 #include "verify/verify_driver.h"
 
@@ -164,6 +165,16 @@ int main(int argc, char** argv) {
   srm->add_option("--material", srm_opt.materials, "Material to reduce (default: every drucker_prager one)");
   srm->add_flag("--json", json, "One JSON object");
 
+  // embank stability
+  auto* stability = app.add_subcommand("stability", "Limit equilibrium (Bishop): FOS, critical circle, ky");
+  embank::app::StabilityCommandOptions stab_opt;
+  stability->add_option("scene", stab_opt.scene, "Scene file")->required();
+  stability->add_option("--kh", stab_opt.kh, "Horizontal seismic coefficient [g]")->capture_default_str();
+  stability->add_flag("--json", json, "One JSON object");
+  std::string ky_from;
+  newmark->add_option("--ky-from", ky_from, "Take ky from the critical circle of this scene (embank stability)")
+      ->excludes("--ky");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -218,7 +229,11 @@ int main(int argc, char** argv) {
     if (*rproc) return print(embank::seismic::record_process(proc_opt));
     if (*rsynth) return print(embank::seismic::record_synth(synth_opt));
     if (*newmark) {
+      if (!batch.empty() && !ky_from.empty()) {
+        throw embank::InputError("", 0, "--ky-from", "no --ky-from with --batch (the CSV gives each row's ky)");
+      }
       if (!batch.empty()) return print(embank::seismic::newmark_batch_command(batch));
+      if (!ky_from.empty()) nm.ky_g = embank::app::scene_yield_coefficient(embank::load_scene(ky_from));
       if (nm_file.empty()) throw embank::InputError("", 0, "newmark", "name a record FILE or --batch CASES.csv");
       if (empirical) {
         embank::seismic::NewmarkEmpiricalOptions e;
@@ -226,7 +241,9 @@ int main(int argc, char** argv) {
         e.ky_g = nm.ky_g;
         if (newmark->count("--magnitude")) e.magnitude = magnitude;
         if (newmark->count("--ts")) e.ts_s = ts;
-        return print(embank::seismic::newmark_empirical_command(e));
+        auto j = embank::seismic::newmark_empirical_command(e);
+        if (!ky_from.empty()) j["ky_from"] = ky_from;
+        return print(j);
       }
       nm.file = nm_file;
       if (newmark->count("--scale-pga")) nm.scale_pga_g = scale_pga;
@@ -235,9 +252,12 @@ int main(int argc, char** argv) {
       if (newmark->count("--vs-base")) nm.vs_base_mps = vs_base;
       if (newmark->count("--damping")) nm.damping = damping;
       if (newmark->count("--ref-strain")) nm.ref_strain = ref_strain;
-      return print(embank::seismic::newmark_command(nm));
+      auto j = embank::seismic::newmark_command(nm);
+      if (!ky_from.empty()) j["ky_from"] = ky_from;
+      return print(j);
     }
     if (*srm) return print(embank::app::run_srm(srm_opt));
+    if (*stability) return print(embank::app::stability_command(stab_opt));
     if (*section) {
       const auto report = embank::geometry::section_command(embank::load_scene(section_scene), section_opt);
       if (json) {

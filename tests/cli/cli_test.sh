@@ -94,6 +94,36 @@ PY
     [ $? -eq 2 ] || fail "a malformed record must exit 2: $(cat "$tmp/stderr")"
     grep -q "bad.txt" "$tmp/stderr" || fail "the error does not name the file"
     ;;
+  stability_json)
+    # Bishop on Griffiths and Lane (1999) example 1 (chart FOS 1.38), ky, and newmark --ky-from.
+    gl="$data/../../scenes/gl1999_slope/gl1999_slope.toml"
+    "$embank" stability "$gl" --json >"$tmp/st.json" 2>"$tmp/stderr" || fail "stability failed: $(cat "$tmp/stderr")"
+    "$py" - "$tmp/st.json" <<'PY' || fail "stability JSON: $(cat "$tmp/st.json")"
+import json, sys
+text = open(sys.argv[1]).read()
+o = json.loads(text)
+assert text.strip().count("\n") == 0
+assert o["method"] == "bishop_simplified"
+assert abs(o["fos"] - 1.38) <= 0.02 * 1.38, o["fos"]
+assert 0.0 < o["ky_g"] < 1.0, o["ky_g"]
+for k in ("xc_m", "yc_m", "r_m"):
+    assert k in o["circle"], k
+assert o["kh_g"] == 0.0 and o["direction"] == "+x"
+PY
+    "$embank" stability "$gl" --kh 0.1 --json >"$tmp/st1.json" || fail "stability --kh failed"
+    "$py" -c 'import json,sys; a=json.load(open(sys.argv[1])); b=json.load(open(sys.argv[2])); assert b["fos"] < a["fos"]; assert b["kh_g"] == 0.1' "$tmp/st.json" "$tmp/st1.json" \
+      || fail "pseudo-static FOS is not below the static one"
+    "$embank" stability "$gl" --kh -1 --json >/dev/null 2>"$tmp/stderr"
+    [ $? -eq 2 ] || fail "--kh -1 must exit 2"
+    "$embank" stability "$data/scenes/tiny.toml" --json >/dev/null 2>"$tmp/stderr"
+    [ $? -eq 2 ] || fail "a scene without strength must exit 2"
+    "$embank" record synth --duration 10 --pga 0.3 --seed 7 -o "$tmp/synth.txt" --json >/dev/null || fail "record synth failed"
+    "$embank" newmark "$tmp/synth.txt" --ky-from "$gl" --json >"$tmp/nm.json" 2>"$tmp/stderr" || fail "newmark --ky-from: $(cat "$tmp/stderr")"
+    "$py" -c 'import json,sys; a=json.load(open(sys.argv[1])); n=json.load(open(sys.argv[2])); assert abs(n["ky_g"]-a["ky_g"]) < 1e-12, (n, a["ky_g"]); assert n["ky_from"]' "$tmp/st.json" "$tmp/nm.json" \
+      || fail "newmark --ky-from does not use the scene's ky: $(cat "$tmp/nm.json")"
+    "$embank" newmark "$tmp/synth.txt" --ky 0.1 --ky-from "$gl" --json >/dev/null 2>&1
+    [ $? -eq 2 ] || fail "--ky with --ky-from must exit 2"
+    ;;
   *)
     fail "unknown case $case"
     ;;
