@@ -11,7 +11,7 @@ target_link_libraries(embank_stability PUBLIC embank_core PRIVATE embank_lattice
 # embank_analysis: results files read back and turned into answers (failure surface with
 # a Ceres circle fit, residual displacements); Ceres is static and large, so only what
 # analyses results links it.
-add_library(embank_analysis src/failure_surface.cpp)
+add_library(embank_analysis src/failure_surface.cpp src/results_reader.cpp src/residual.cpp)
 target_include_directories(embank_analysis PUBLIC include)
-target_link_libraries(embank_analysis PUBLIC embank_core PRIVATE Ceres::ceres hdf5::hdf5 embank_warnings)
+target_link_libraries(embank_analysis PUBLIC embank_core PRIVATE Ceres::ceres hdf5::hdf5 nlohmann_json::nlohmann_json embank_warnings)
 add_subdirectory(tests)
