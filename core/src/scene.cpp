@@ -329,6 +329,27 @@ const Section& scene_schema() {
           real("x", kRequired, {}, "m", "x coordinate"),
           real("y", kRequired, {}, "m", "y coordinate"),
       }};
+  // [criteria]: the performance check of `embank analyse` / the report (postproc).
+  static const Section kMonitorLimit{
+      .doc = "An allowable residual displacement at a monitor (a [[monitors]] name or a "
+             "section's named point, e.g. crest_center).",
+      .entries = {
+          text("name", kRequired, "name of the monitor").set_unique(),
+          real("total", kRequired, gt(0), "m",
+               "allowable residual total displacement relative to the base"),
+      }};
+  static const Section kCriteria{
+      .doc = "Performance criteria checked against the residual displacements of a run "
+             "(docs/results-format.md, post-processing). A limit of 0 is not checked.",
+      .entries = {
+          real("crest_settlement", 0.0, ge(0), "m",
+               "allowable crest settlement (mean over the crest surface particles, positive "
+               "down); 0: not checked"),
+          real("lateral_displacement", 0.0, ge(0), "m",
+               "allowable residual horizontal displacement |ux| of the crest, crest centre and "
+               "slope surfaces (group means); 0: not checked"),
+          tables("monitors", kMonitorLimit, 0, "allowable displacements at monitors"),
+      }};
   // [geometry]: a section instead of rectangles (docs/geometry.md). The cross checks that
   // need more than one key are in check_geometry().
   static const Section kBerm{
@@ -452,6 +473,7 @@ const Section& scene_schema() {
           tables("walls", kWall, 0, "rigid moving walls"),
           tables("monitors", kMonitor, 0, "history points"),
           schema::table("geometry", kGeometry, "embankment section or gmsh file"),
+          schema::table("criteria", kCriteria, "performance criteria (post-processing)"),
       }};
   return kRoot;
 }
@@ -695,6 +717,12 @@ Scene scene_from_tree(const json& t) {
     spec.position = {m.at("x").get<double>(), m.at("y").get<double>()};
   }
   s.geometry = geometry_from_tree(t.at("geometry"));
+  const json& crit = t.at("criteria");
+  s.criteria.crest_settlement = crit.at("crest_settlement").get<double>();
+  s.criteria.lateral_displacement = crit.at("lateral_displacement").get<double>();
+  for (const json& m : crit.at("monitors")) {
+    s.criteria.monitors.push_back({m.at("name").get<std::string>(), m.at("total").get<double>()});
+  }
   return s;
 }
 
@@ -1167,6 +1195,12 @@ nlohmann::json scene_to_json(const Scene& s) {
     j["monitors"].push_back({{"name", m.name}, {"x", m.position[0]}, {"y", m.position[1]}});
   }
   j["geometry"] = geometry_to_json(s.geometry);
+  j["criteria"] = {{"crest_settlement", s.criteria.crest_settlement},
+                   {"lateral_displacement", s.criteria.lateral_displacement},
+                   {"monitors", json::array()}};
+  for (const MonitorLimitSpec& m : s.criteria.monitors) {
+    j["criteria"]["monitors"].push_back({{"name", m.name}, {"total", m.total}});
+  }
   return j;
 }
 

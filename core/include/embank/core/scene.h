@@ -223,6 +223,19 @@ struct OutputSpec {
   double history_interval = 0.0;   ///< [s] 0 = every step
 };
 
+/// An allowable residual total displacement at a monitor [m].
+struct MonitorLimitSpec {
+  std::string name;
+  double total = 0.0;
+};
+
+/// [criteria]: performance criteria of the post-processing (0: not checked).
+struct CriteriaSpec {
+  double crest_settlement = 0.0;      ///< allowable mean crest settlement [m]
+  double lateral_displacement = 0.0;  ///< allowable residual |ux| of the surface groups [m]
+  std::vector<MonitorLimitSpec> monitors;
+};
+
 struct Scene {
   std::filesystem::path source;  ///< the file it was read from (may be empty)
   int format_version = 1;
@@ -241,6 +254,7 @@ struct Scene {
   std::vector<WallSpec> walls;
   std::vector<MonitorSpec> monitors;
   GeometrySpec geometry;
+  CriteriaSpec criteria;
 
   /// Index of a material by name, or -1.
   int material_index(const std::string& name) const;
