@@ -17,6 +17,7 @@
 #include "embank/geometry/section_command.h"
 #include "srm_command.h"
 #include "stability_command.h"
+#include "analyse_command.h"
 #include "run_driver.h"
 #include "verify/verify_driver.h"
 
@@ -171,6 +172,14 @@ int main(int argc, char** argv) {
   stability->add_option("scene", stab_opt.scene, "Scene file")->required();
   stability->add_option("--kh", stab_opt.kh, "Horizontal seismic coefficient [g]")->capture_default_str();
   stability->add_flag("--json", json, "One JSON object");
+  // embank analyse
+  auto* analyse = app.add_subcommand("analyse", "Residual displacements, failure surface, performance check of a results file");
+  embank::app::AnalyseOptions an_opt;
+  analyse->add_option("results", an_opt.results, "Results file (results.h5)")->required();
+  analyse->add_option("-o,--output", an_opt.out_dir, "Folder for analysis.json and the CSVs (default: the results file's)");
+  analyse->add_option("--moving-threshold", an_opt.moving_threshold, "Displacement [m] above which a particle moves")
+      ->capture_default_str();
+  analyse->add_flag("--json", json, "One JSON object");
   std::string ky_from;
   newmark->add_option("--ky-from", ky_from, "Take ky from the critical circle of this scene (embank stability)")
       ->excludes("--ky");
@@ -258,6 +267,7 @@ int main(int argc, char** argv) {
     }
     if (*srm) return print(embank::app::run_srm(srm_opt));
     if (*stability) return print(embank::app::stability_command(stab_opt));
+    if (*analyse) return print(embank::app::analyse_results(an_opt));
     if (*section) {
       const auto report = embank::geometry::section_command(embank::load_scene(section_scene), section_opt);
       if (json) {

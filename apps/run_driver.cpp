@@ -166,6 +166,12 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   }
   const auto h5 = opt.out_dir / "results.h5";
   postproc::ResultsWriter writer(h5, run_header(scene, built.lattice));
+  {
+    // Which particle each monitor follows, for the post-processing (postproc/residual.h).
+    nlohmann::json mp = nlohmann::json::object();
+    for (const auto& m : sim.monitors()) mp[m.name] = m.particle;
+    writer.set_attribute("monitor_particles", mp.dump());
+  }
   RunObserver obs(writer, sim, opt.progress);
   // The lattice before gravity; without a geostatic stage the dynamic stage's first
   // snapshot is that state already.

@@ -172,6 +172,14 @@ std::string ResultsReader::scene_json() const {
   return s;
 }
 
+std::string ResultsReader::scene_toml() const {
+  if (!exists(file_, "scene")) return "";
+  const hid_t g = H5Gopen2(file_, "scene", H5P_DEFAULT);
+  std::string s = read_string_attr(g, "toml");
+  H5Gclose(g);
+  return s;
+}
+
 std::vector<Vec2d> ResultsReader::vector_field(std::size_t snapshot, const std::string& name) const {
   std::size_t cols = 0;
   const auto v = read_dataset<double>(file_, "snapshots/" + snapshots_.at(snapshot).name + "/" + name,

@@ -34,6 +34,7 @@ class ResultsReader {
   /// A string attribute of the root group ("" when absent).
   std::string attribute(const std::string& name) const;
   std::string scene_json() const;  ///< /scene@json ("" when absent)
+  std::string scene_toml() const;  ///< /scene@toml ("" when absent)
 
   std::size_t particle_count() const { return x0_.size(); }
   const std::vector<Vec2d>& x0() const { return x0_; }

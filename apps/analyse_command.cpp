@@ -1,0 +1,270 @@
+#include "analyse_command.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numeric>
+
+#include "embank/core/error.h"
+#include "embank/core/scene.h"
+#include "embank/postproc/failure_surface.h"
+#include "embank/postproc/residual.h"
+#include "embank/postproc/results_reader.h"
+#include "embank/postproc/stability.h"
+#include "embank/seismic/newmark.h"
+
+namespace embank::app {
+namespace {
+
+using nlohmann::json;
+
+json check_row(const std::string& name, double value, double limit, const std::string& what) {
+  return {{"criterion", name},
+          {"what", what},
+          {"value_m", value},
+          {"limit_m", limit},
+          {"margin_m", limit - value},
+          {"pass", value <= limit}};
+}
+
+void write_csv(const std::filesystem::path& file, const std::vector<std::string>& header,
+               const std::vector<std::vector<double>>& cols, const std::vector<std::string>* text = nullptr,
+               const std::string& text_name = "") {
+  std::ofstream out(file);
+  if (!out) throw RunError("cannot write " + file.string());
+  out.precision(10);
+  bool first = true;
+  for (const std::string& h : header) out << (first ? "" : ",") << h, first = false;
+  if (text) out << "," << text_name;
+  out << "\n";
+  const std::size_t rows = cols.empty() ? 0 : cols[0].size();
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < cols.size(); ++c) out << (c ? "," : "") << (r < cols[c].size() ? cols[c][r] : NAN);
+    if (text) out << "," << (*text)[r];
+    out << "\n";
+  }
+}
+
+/// The base acceleration series (histories/base ax), linearly resampled on its mean step
+/// (history rows fall on time steps, so their spacing varies by up to one step).
+bool base_record(const postproc::ResultsReader& r, std::vector<double>& ax, double& dt) {
+  const auto h = r.history("base");
+  if (!h.count("time") || !h.count("ax")) return false;
+  const auto& t = h.at("time");
+  const auto& a = h.at("ax");
+  if (t.size() < 3 || a.size() != t.size()) return false;
+  dt = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+  if (!(dt > 0.0)) return false;
+  ax.clear();
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double ti = t.front() + dt * static_cast<double>(i);
+    while (k + 2 < t.size() && t[k + 1] < ti) ++k;
+    const double w = std::clamp((ti - t[k]) / (t[k + 1] - t[k]), 0.0, 1.0);
+    ax.push_back(a[k] + w * (a[k + 1] - a[k]));
+  }
+  return true;
+}
+
+}  // namespace
+
+json analyse_results(const AnalyseOptions& opt) {
+  const postproc::ResultsReader r(opt.results);
+  json out;
+  out["results"] = opt.results.string();
+  out["status"] = r.attribute("status");
+  out["snapshots"] = r.snapshots().size();
+  out["particles"] = r.particle_count();
+  if (!r.snapshots().empty()) {
+    out["last_snapshot"] = {{"time_s", r.snapshots().back().time},
+                            {"step", r.snapshots().back().step},
+                            {"stage", r.snapshots().back().stage}};
+  }
+
+  // Residual displacements.
+  const postproc::ResidualDisplacements res = postproc::residual_displacements(r);
+  json rj;
+  rj["base_zone"] = res.base;
+  rj["definition"] =
+      "u - u_base at each snapshot, u_base the mean displacement of the base zone's particles "
+      "(none: fixed frame); residual = last snapshot";
+  rj["crest_settlement_m"] = res.has_crest ? json(res.crest_settlement) : json(nullptr);
+  rj["crest_center_settlement_m"] = res.has_crest ? json(res.crest_center_settlement) : json(nullptr);
+  rj["max_lateral_m"] = res.max_lateral;
+  for (const postproc::DisplacementSeries& s : res.series) {
+    rj["groups"][s.name] = {{"particles", s.particles.size()},
+                            {"residual_ux_m", s.residual_ux},
+                            {"residual_uy_m", s.residual_uy},
+                            {"residual_total_m", s.residual_total}};
+  }
+  out["residual"] = rj;
+
+  // Failure mechanism at the last snapshot with displacements.
+  json fj;
+  postproc::FailureSurface fs;
+  std::vector<Vec2d> rel;
+  {
+    std::size_t last = r.snapshots().size();
+    while (last > 0 && r.vector_field(last - 1, "displacement").empty()) --last;
+    if (last > 0) {
+      std::string base_zone;
+      const auto base = postproc::base_particles(r, base_zone);
+      postproc::ParticleState ps;
+      ps.x0 = r.x0();
+      ps.kind = r.kind();
+      ps.volume = r.volume();
+      rel = postproc::relative_displacement(r, last - 1, base);
+      ps.displacement = rel;
+      ps.plastic_strain = r.scalar_field(last - 1, "plastic_strain");
+      postproc::FailureOptions fo;
+      fo.moving_threshold = opt.moving_threshold;
+      fs = postproc::failure_surface(ps, fo);
+      fj["snapshot"] = last - 1;
+      fj["time_s"] = r.snapshots()[last - 1].time;
+    }
+    fj["moving_threshold_m"] = opt.moving_threshold;
+    fj["moving_particles"] = fs.moving_count;
+    fj["moving_area_m2"] = fs.moving_area;
+    fj["has_plastic_strain"] = fs.has_plastic_strain;
+    fj["max_plastic_strain"] = fs.max_plastic_strain;
+    fj["strip_width_m"] = fs.strip_width;
+    fj["slip_polyline_m"] = json::array();
+    for (const Vec2d& p : fs.slip_polyline) fj["slip_polyline_m"].push_back({p[0], p[1]});
+    const postproc::CircleFit& c = fs.circle;
+    fj["circle"] = {{"fitted", c.valid}, {"message", c.message}};
+    if (c.valid) {
+      fj["circle"].update({{"xc_m", c.xc}, {"yc_m", c.yc}, {"r_m", c.r}, {"points", c.points},
+                           {"rms_residual_m", c.rms_residual}, {"max_residual_m", c.max_residual}});
+      if (c.has_entry_exit) {
+        fj["circle"].update({{"entry_m", {c.entry[0], c.entry[1]}},
+                             {"exit_m", {c.exit[0], c.exit[1]}},
+                             {"depth_m", c.depth},
+                             {"sliding_area_m2", c.sliding_area}});
+      }
+    }
+  }
+  out["failure"] = fj;
+
+  // Performance check.
+  json scene = json::object();
+  try {
+    scene = json::parse(r.scene_json());
+  } catch (const json::exception&) {
+  }
+  json checks = json::array();
+  const json crit = scene.value("criteria", json::object());
+  const double cs = crit.value("crest_settlement", 0.0), lat = crit.value("lateral_displacement", 0.0);
+  if (cs > 0.0 && res.has_crest) {
+    checks.push_back(check_row("crest_settlement", res.crest_settlement, cs,
+                               "mean settlement of the crest surface particles (positive down)"));
+  }
+  if (lat > 0.0) {
+    checks.push_back(check_row("lateral_displacement", res.max_lateral, lat,
+                               "largest residual |ux| of the crest, crest centre and slope groups"));
+  }
+  for (const json& m : crit.value("monitors", json::array())) {
+    const std::string name = m.value("name", std::string());
+    const postproc::DisplacementSeries* s = res.find("monitor:" + name);
+    if (s == nullptr) {
+      checks.push_back({{"criterion", "monitor:" + name}, {"limit_m", m.value("total", 0.0)}, {"pass", nullptr},
+                        {"note", "no such monitor in the results file"}});
+    } else {
+      checks.push_back(check_row("monitor:" + name, s->residual_total, m.value("total", 0.0),
+                                 "residual total displacement at the monitor"));
+    }
+  }
+  json perf;
+  perf["checks"] = checks;
+  bool all = !checks.empty();
+  for (const json& c : checks) all = all && c["pass"].is_boolean() && c["pass"].get<bool>();
+  perf["pass"] = checks.empty() ? json(nullptr) : json(all);
+  out["performance"] = perf;
+
+  // Newmark comparison: the rigid block for the recorded base acceleration and the scene's
+  // ky against the particle run's sliding mass.
+  json sj;
+  try {
+    const Scene sc = parse_scene(r.scene_toml(), opt.results.string() + " (/scene@toml)", opt.results.parent_path());
+    const postproc::YieldResult y = postproc::yield_coefficient(postproc::stability_model(sc), {});
+    const int dir = y.critical.direction;
+    sj["ky_g"] = y.ky;
+    sj["ky_method"] = "bishop_simplified (docs/stability.md)";
+    sj["direction"] = dir > 0 ? "+x" : "-x";
+    std::vector<double> ax;
+    double dt = 0.0;
+    if (!(y.ky > 0.0)) {
+      sj["available"] = false;
+      sj["reason"] = "the static factor of safety is at most 1 (ky = 0)";
+    } else if (!base_record(r, ax, dt)) {
+      sj["available"] = false;
+      sj["reason"] = "no base acceleration history (histories/base)";
+    } else {
+      seismic::RigidBlockOptions ro;
+      ro.gravity_mps2 = std::hypot(sc.physics.gravity[0], sc.physics.gravity[1]);
+      ro.scale = -static_cast<double>(dir);  // a mass sliding towards +x is driven by base ax < 0
+      const double block = seismic::rigid_block_displacement(ax, dt, seismic::YieldAcceleration(y.ky), ro);
+      // The slip direction: the chord from entry to exit of the fitted circle, else of the ky circle.
+      Vec2d a = y.critical.entry, b = y.critical.exit;
+      std::string chord = "ky circle";
+      if (fs.circle.valid && fs.circle.has_entry_exit) a = fs.circle.entry, b = fs.circle.exit, chord = "fitted circle";
+      const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
+      double mean = 0.0, vol = 0.0;
+      if (len > 0.0 && !rel.empty()) {
+        for (std::size_t i = 0; i < fs.moving.size(); ++i) {
+          if (!fs.moving[i]) continue;
+          mean += r.volume()[i] * (rel[i][0] * (b[0] - a[0]) + rel[i][1] * (b[1] - a[1])) / len;
+          vol += r.volume()[i];
+        }
+      }
+      if (vol > 0.0) mean /= vol;
+      sj["available"] = true;
+      sj["base_record"] = {{"samples", ax.size()}, {"dt_s", dt}, {"resampled", "linear, on the mean row spacing"}};
+      sj["newmark_rigid_cm"] = 100.0 * block;
+      sj["sliding_mass_cm"] = 100.0 * mean;
+      sj["slip_direction_from"] = chord;
+      sj["ratio_particle_to_block"] = block > 0.0 ? json(mean / block) : json(nullptr);
+      sj["definition"] =
+          "sliding_mass: volume-weighted mean displacement relative to the base of the moving "
+          "mass, projected on the chord entry->exit; newmark_rigid: SLAMMER rigid block "
+          "(seismic/newmark.h) on histories/base ax, polarity driving the mass downslope";
+    }
+  } catch (const std::exception& e) {
+    sj["available"] = false;
+    sj["reason"] = e.what();
+  }
+  out["screening"] = sj;
+
+  if (opt.write_files) {
+    const std::filesystem::path dir = opt.out_dir.empty() ? opt.results.parent_path() : opt.out_dir;
+    std::filesystem::create_directories(dir / "histories");
+    std::vector<std::string> header{"time_s"};
+    std::vector<std::vector<double>> cols{res.time};
+    for (const postproc::DisplacementSeries& s : res.series) {
+      std::string n = s.name;
+      std::replace(n.begin(), n.end(), ':', '_');
+      header.insert(header.end(), {n + "_ux_m", n + "_uy_m", n + "_total_m"});
+      cols.insert(cols.end(), {s.ux, s.uy, s.total});
+    }
+    write_csv(dir / "residual_displacements.csv", header, cols, &res.stage, "stage");
+    for (const std::string& name : r.series()) {
+      const auto h = r.history(name);
+      std::vector<std::string> hh{"time"};
+      std::vector<std::vector<double>> hc{h.at("time")};
+      for (const auto& [k, v] : h) {
+        if (k == "time") continue;
+        hh.push_back(k);
+        hc.push_back(v);
+      }
+      std::string file = name;
+      std::replace(file.begin(), file.end(), '/', '_');
+      write_csv(dir / "histories" / (file + ".csv"), hh, hc);
+    }
+    out["files"] = {{"analysis", (dir / "analysis.json").string()},
+                    {"residual_csv", (dir / "residual_displacements.csv").string()},
+                    {"histories_csv", (dir / "histories").string()}};
+    std::ofstream(dir / "analysis.json") << out.dump(2) << "\n";
+  }
+  return out;
+}
+
+}  // namespace embank::app
