@@ -3,10 +3,12 @@ target_include_directories(embank_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(embank_verify PUBLIC embank_solver embank_geometry nlohmann_json::nlohmann_json
   PRIVATE embank_warnings embank_tuning)
 
-add_library(embank_run run_driver.cpp srm_command.cpp stability_command.cpp analyse_command.cpp)
+add_library(embank_run run_driver.cpp srm_command.cpp stability_command.cpp analyse_command.cpp report_command.cpp)
 target_include_directories(embank_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(embank_run PUBLIC embank_solver embank_postproc embank_stability embank_analysis embank_seismic embank_geometry nlohmann_json::nlohmann_json
   PRIVATE embank_warnings)
+
+target_compile_definitions(embank_run PRIVATE EMBANK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # CLI11 is slow to compile: it is included in this one translation unit only.
 add_executable(embank embank.cpp)

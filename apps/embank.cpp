@@ -18,6 +18,7 @@
 #include "srm_command.h"
 #include "stability_command.h"
 #include "analyse_command.h"
+#include "report_command.h"
 #include "run_driver.h"
 #include "verify/verify_driver.h"
 
@@ -58,6 +59,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   run->add_flag("--no-progress", no_progress, "No progress display");
   run->add_flag("--json", json, "Print the summary as one JSON object on stdout");
+  bool no_report = false;
+  run->add_flag("--no-report", no_report, "No DIR/report.html (embank report) at the end");
 
   // embank scene check|schema
   auto* scene = app.add_subcommand("scene", "Scene files");
@@ -180,6 +183,12 @@ int main(int argc, char** argv) {
   analyse->add_option("--moving-threshold", an_opt.moving_threshold, "Displacement [m] above which a particle moves")
       ->capture_default_str();
   analyse->add_flag("--json", json, "One JSON object");
+  // embank report
+  auto* report_cmd = app.add_subcommand("report", "Self-contained HTML report of a results file (Python matplotlib)");
+  embank::app::ReportOptions rep_opt;
+  report_cmd->add_option("results", rep_opt.results, "Results file (results.h5)")->required();
+  report_cmd->add_option("-o,--output", rep_opt.output, "HTML file (default: report.html beside the results)");
+  report_cmd->add_flag("--json", json, "One JSON object");
   std::string ky_from;
   newmark->add_option("--ky-from", ky_from, "Take ky from the critical circle of this scene (embank stability)")
       ->excludes("--ky");
@@ -199,7 +208,18 @@ int main(int argc, char** argv) {
       opt.out_dir = out_dir;
       opt.threads = threads;
       opt.progress = !no_progress;
-      const auto summary = embank::app::run_scene(s, opt);
+      auto summary = embank::app::run_scene(s, opt);
+      if (!no_report) {
+        try {
+          const auto r = embank::app::make_report({std::filesystem::path(out_dir) / "results.h5", {}});
+          summary["report"] = r["report"];
+          std::fprintf(stderr, "report: %s\n", r["report"].get<std::string>().c_str());
+        } catch (const std::exception& e) {  // the run itself succeeded
+          summary["report"] = nullptr;
+          summary["report_error"] = e.what();
+          std::fprintf(stderr, "embank run: warning: no report: %s\n", e.what());
+        }
+      }
       if (json) std::cout << summary.dump() << std::endl;
       std::fprintf(stderr, "results: %s (ParaView: %s), summary: %s/summary.json\n",
                    summary["results"].get<std::string>().c_str(), summary["xdmf"].get<std::string>().c_str(),
@@ -268,6 +288,7 @@ int main(int argc, char** argv) {
     if (*srm) return print(embank::app::run_srm(srm_opt));
     if (*stability) return print(embank::app::stability_command(stab_opt));
     if (*analyse) return print(embank::app::analyse_results(an_opt));
+    if (*report_cmd) return print(embank::app::make_report(rep_opt));
     if (*section) {
       const auto report = embank::geometry::section_command(embank::load_scene(section_scene), section_opt);
       if (json) {

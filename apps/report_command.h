@@ -1,0 +1,31 @@
+#pragma once
+// `embank report RESULTS.h5 [-o report.html]`: one self-contained HTML report (figures as
+// base64 PNG, nothing loaded from the network) of a results file, made by the Python
+// script postproc/report/embank_report.py with matplotlib, h5py and numpy. First runs the
+// analysis (`embank analyse`, analysis.json and the CSV exports beside the report). Also
+// called at the end of `embank run` unless --no-report.
+//
+// The interpreter: $EMBANK_PYTHON if set, else /usr/bin/python3 (Debian's, which sees
+// python3-matplotlib/h5py/numpy), else python3 on PATH; the first that imports all three
+// modules. None: RunError naming what was tried and the packages to install. The script:
+// $EMBANK_REPORT_SCRIPT if set, else the source tree's copy (compiled-in path).
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace embank::app {
+
+struct ReportOptions {
+  std::filesystem::path results;
+  std::filesystem::path output;  ///< empty: report.html beside the results file
+};
+
+/// {"report", "analysis", "python", "script"}.
+nlohmann::json make_report(const ReportOptions& opt);
+
+/// The first interpreter that imports matplotlib, h5py and numpy; throws RunError if none.
+std::string find_report_python();
+
+}  // namespace embank::app

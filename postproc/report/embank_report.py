@@ -1,0 +1,378 @@
+#!/usr/bin/env python3
+"""One self-contained HTML report of an embank results file.
+
+Usage: embank_report.py RESULTS.h5 ANALYSIS.json OUT.html [SUMMARY.json]
+
+Called by `embank report` and at the end of `embank run` (apps/report_command.cpp), which
+first write ANALYSIS.json (`embank analyse`). Figures are made with matplotlib (Agg) and
+embedded as base64 PNG; the page loads nothing from the network. Whatever the file does
+not hold (a killed run, no plastic strain, no base motion) is said in the page instead of
+drawn. Needs numpy, h5py and matplotlib (Debian: python3-numpy python3-h5py
+python3-matplotlib).
+"""
+
+import base64
+import html
+import io
+import json
+import math
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+G = 9.80665
+
+
+def esc(x):
+    return html.escape(str(x))
+
+
+def png(fig):
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    plt.close(fig)
+    return base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def figure(fid, title, fig, caption=""):
+    return (f'<figure id="fig-{fid}"><figcaption><b>{esc(title)}</b> {esc(caption)}</figcaption>'
+            f'<img alt="{esc(fid)}" src="data:image/png;base64,{png(fig)}"></figure>\n')
+
+
+def table(rows, header=None):
+    out = ['<table>']
+    if header:
+        out.append("<tr>" + "".join(f"<th>{esc(h)}</th>" for h in header) + "</tr>")
+    for r in rows:
+        out.append("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>")
+    out.append("</table>\n")
+    return "".join(out)
+
+
+def num(v):
+    """The exact JSON text of a number (so that the report holds summary.json's numbers)."""
+    return json.dumps(v)
+
+
+def flatten(obj, prefix=""):
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from flatten(v, f"{prefix}.{k}" if prefix else k)
+    elif isinstance(obj, list):
+        if all(not isinstance(v, (dict, list)) for v in obj):
+            yield prefix, obj
+        else:
+            for i, v in enumerate(obj):
+                yield from flatten(v, f"{prefix}[{i}]")
+    else:
+        yield prefix, obj
+
+
+def snapshots(f):
+    if "snapshots" not in f:
+        return []
+    return [f["snapshots"][n] for n in sorted(f["snapshots"], key=int)]
+
+
+def response_spectrum(acc, dt, periods, zeta=0.05):
+    """Pseudo-spectral acceleration [same unit as acc] by Newmark's average acceleration
+    method on each SDOF oscillator (sub-stepped to dt <= T/20)."""
+    out = []
+    for T in periods:
+        w = 2 * math.pi / T
+        n = max(1, int(math.ceil(dt / (T / 20))))
+        h = dt / n
+        a_in = np.interp(np.arange(0, len(acc) * n) * h, np.arange(len(acc)) * dt, acc)
+        k = w * w
+        c = 2 * zeta * w
+        kh = k + 2 * c / h + 4 / h ** 2
+        u = v = 0.0
+        a = -a_in[0]
+        umax = 0.0
+        for p in -a_in[1:]:
+            dp = p + (4 / h ** 2 * u + 4 / h * v + a) + c * (2 / h * u + v)
+            un = dp / kh
+            vn = 2 / h * (un - u) - v
+            an = 4 / h ** 2 * (un - u) - 4 / h * v - a
+            u, v, a = un, vn, an
+            umax = max(umax, abs(u))
+        out.append(w * w * umax)
+    return np.array(out)
+
+
+def main(argv):
+    if len(argv) < 4:
+        print(__doc__, file=sys.stderr)
+        return 2
+    h5path, apath, outpath = argv[1], argv[2], argv[3]
+    spath = argv[4] if len(argv) > 4 else ""
+    analysis = json.load(open(apath)) if os.path.exists(apath) else {}
+    summary = json.load(open(spath)) if spath and os.path.exists(spath) else None
+    parts = []
+    with h5py.File(h5path, "r") as f:
+        status = f.attrs.get("status", "?")
+        scene = json.loads(f["scene"].attrs["json"]) if "scene" in f else {}
+        meta = scene.get("meta", {})
+        parts.append(f"<h1>embank report: {esc(meta.get('title', '') or os.path.basename(h5path))}</h1>")
+        parts.append(f"<p>{esc(meta.get('description', ''))}</p>")
+        if status != "completed":
+            parts.append(f'<p class="warn">Run status: <b>{esc(status)}</b>. '
+                         + ("The run was stopped before it finished (killed or interrupted): this report shows "
+                            "what the file holds, up to its last snapshot." if status == "running" else
+                            esc(f.attrs.get("diagnosis", ""))) + "</p>")
+
+        # ---- scene summary
+        parts.append("<h2>Scene</h2>")
+        rows = [["results file", h5path], ["status", status], ["code version", f.attrs.get("code_version", "")],
+                ["created", f.attrs.get("created", "")]]
+        lat = scene.get("lattice", {})
+        rows.append(["lattice", f"{lat.get('type', '')}, l0 = {lat.get('l0', '')} m"])
+        geo = scene.get("geometry", {})
+        rows.append(["geometry", geo.get("source", "rectangles")])
+        if geo.get("source") == "section":
+            s = geo["section"]
+            rows.append(["section", f"crest {s['crest_width']} m, height {s['height']} m, slopes 1:{s['slope_left']} "
+                                    f"/ 1:{s['slope_right']}, {len(s.get('foundation', []))} foundation layer(s)"])
+        rows.append(["dynamic duration", f"{scene.get('time', {}).get('duration', '')} s"])
+        parts.append(table(rows))
+        mats = [[m.get("name"), m.get("model"), m.get("E"), m.get("nu"), m.get("density"), m.get("c", ""),
+                 m.get("phi", "")] for m in scene.get("materials", [])]
+        parts.append(table(mats, ["material", "model", "E [Pa]", "nu", "density [kg/m3]", "c [Pa]", "phi [deg]"]))
+
+        # ---- input motion
+        parts.append("<h2>Input motion (base)</h2>")
+        if "histories/base/ax" in f and len(f["histories/base/time"]) > 2:
+            t = f["histories/base/time"][...]
+            ax = f["histories/base/ax"][...]
+            dt = (t[-1] - t[0]) / (len(t) - 1)
+            tu = t[0] + dt * np.arange(len(t))
+            au = np.interp(tu, t, ax)
+            vel = np.concatenate([[0], np.cumsum(0.5 * (au[1:] + au[:-1]) * dt)])
+            disp = np.concatenate([[0], np.cumsum(0.5 * (vel[1:] + vel[:-1]) * dt)])
+            fig, axs = plt.subplots(3, 1, figsize=(8, 6), sharex=True)
+            axs[0].plot(tu, au / G)
+            axs[0].set_ylabel("acc [g]")
+            axs[1].plot(tu, vel * 100)
+            axs[1].set_ylabel("vel [cm/s]")
+            axs[2].plot(tu, disp * 100)
+            axs[2].set_ylabel("disp [cm]")
+            axs[2].set_xlabel("time [s]")
+            for a in axs:
+                a.grid(alpha=0.3)
+            parts.append(figure("motion", "Base motion", fig,
+                                "horizontal acceleration of the base wall (histories/base/ax); velocity and "
+                                "displacement by trapezoidal integration, no baseline correction."))
+            periods = np.logspace(math.log10(0.02), math.log10(5.0), 40)
+            if np.any(au != 0):
+                psa = response_spectrum(au, dt, periods)
+                fig, a = plt.subplots(figsize=(6, 3.5))
+                a.semilogx(periods, psa / G)
+                a.set_xlabel("period [s]")
+                a.set_ylabel("PSA [g]")
+                a.grid(alpha=0.3, which="both")
+                parts.append(figure("spectrum", "Response spectrum, 5 % damping", fig,
+                                    f"of the base acceleration sampled at {dt:.4g} s (Newmark average acceleration)."))
+                parts.append(f"<p>PGA {np.max(np.abs(au)) / G:.4g} g, PGV {np.max(np.abs(vel)) * 100:.4g} cm/s, "
+                             f"PGD {np.max(np.abs(disp)) * 100:.4g} cm (of the base wall).</p>")
+            else:
+                parts.append("<p>The base does not move in this run (zero acceleration): no response spectrum.</p>")
+        else:
+            parts.append("<p>The file holds no base acceleration history.</p>")
+
+        # ---- section before / after
+        parts.append("<h2>Section and failure mechanism</h2>")
+        kind = f["particles/kind"][...]
+        x0 = f["particles/x0"][...]
+        soil = kind == 0
+        snaps = snapshots(f)
+        fail = analysis.get("failure", {})
+        circ = fail.get("circle", {})
+        if snaps:
+            last = snaps[-1]
+            pos = last["position"][...] if "position" in last else x0
+            fig, axs = plt.subplots(2, 1, figsize=(9, 7), sharex=True, sharey=True)
+            zone = f["particles/zone"][...]
+            axs[0].scatter(x0[:, 0], x0[:, 1], c=zone, s=3, cmap="tab10")
+            axs[0].set_title("before (initial positions, coloured by zone)")
+            if "plastic_strain" in last:
+                ep = last["plastic_strain"][...]
+                sc = axs[1].scatter(pos[soil, 0], pos[soil, 1], c=ep[soil], s=3, cmap="viridis")
+                fig.colorbar(sc, ax=axs[1], label="equivalent plastic strain")
+                what = "coloured by accumulated equivalent plastic strain"
+            else:
+                u = last["displacement"][...] if "displacement" in last else np.zeros_like(x0)
+                sc = axs[1].scatter(pos[soil, 0], pos[soil, 1], c=np.hypot(u[soil, 0], u[soil, 1]), s=3)
+                fig.colorbar(sc, ax=axs[1], label="|displacement| [m]")
+                what = "coloured by displacement (no plastic strain in the file)"
+            axs[1].scatter(pos[~soil, 0], pos[~soil, 1], c="0.6", s=2)
+            axs[1].set_title(f"after: t = {last.attrs['time']:.4g} s ({last.attrs['stage']}), {what}")
+            poly = np.array(fail.get("slip_polyline_m", []))
+            for a in axs:
+                a.set_aspect("equal")
+                if len(poly):
+                    a.plot(poly[:, 0], poly[:, 1], "r.-", ms=3, lw=1, label="slip surface (band centre)")
+                if circ.get("fitted"):
+                    xs = np.linspace(circ.get("entry_m", [circ["xc_m"] - circ["r_m"]])[0],
+                                     circ.get("exit_m", [circ["xc_m"] + circ["r_m"]])[0], 200)
+                    ys = circ["yc_m"] - np.sqrt(np.maximum(0, circ["r_m"] ** 2 - (xs - circ["xc_m"]) ** 2))
+                    a.plot(xs, ys, "m--", lw=1.2, label="fitted circle")
+            if len(poly) or circ.get("fitted"):
+                axs[0].legend(loc="lower left", fontsize=8)
+            axs[1].set_xlabel("x [m]")
+            parts.append(figure("section", "Section before and after", fig,
+                                "failure surface: " + (circ.get("message", "") if not circ.get("fitted")
+                                                       else "fitted circle and band polyline")))
+            # several times
+            pick = sorted(set(np.linspace(0, len(snaps) - 1, min(4, len(snaps))).round().astype(int)))
+            fig, axs = plt.subplots(len(pick), 1, figsize=(9, 2.6 * len(pick)), sharex=True, sharey=True, squeeze=False)
+            for a, k in zip(axs[:, 0], pick):
+                g = snaps[k]
+                p = g["position"][...] if "position" in g else x0
+                if "plastic_strain" in g:
+                    c = g["plastic_strain"][...][soil]
+                elif "displacement" in g:
+                    u = g["displacement"][...]
+                    c = np.hypot(u[soil, 0], u[soil, 1])
+                else:
+                    c = "k"
+                a.scatter(p[soil, 0], p[soil, 1], c=c, s=2)
+                a.set_aspect("equal")
+                a.set_title(f"snapshot {k}: t = {g.attrs['time']:.4g} s ({g.attrs['stage']})", fontsize=9)
+            parts.append(figure("snapshots", "Snapshots", fig,
+                                "plastic strain where the file has it, else |displacement|."))
+        else:
+            parts.append("<p>The file holds no snapshot.</p>")
+        rows = [["moving particles (|u - u_base| > %s m)" % fail.get("moving_threshold_m", ""),
+                 fail.get("moving_particles", "")],
+                ["moving mass area [m2]", fail.get("moving_area_m2", "")],
+                ["largest plastic strain", fail.get("max_plastic_strain", "")]]
+        if circ.get("fitted"):
+            rows += [["circle centre [m]", f"({circ['xc_m']:.3f}, {circ['yc_m']:.3f})"],
+                     ["radius [m]", f"{circ['r_m']:.3f}"],
+                     ["fit residual rms / max [m]", f"{circ['rms_residual_m']:.3g} / {circ['max_residual_m']:.3g}"]]
+            if "entry_m" in circ:
+                rows += [["entry / exit [m]", f"{circ['entry_m']} / {circ['exit_m']}"],
+                         ["depth [m]", f"{circ['depth_m']:.3f}"],
+                         ["sliding mass area [m2]", f"{circ['sliding_area_m2']:.3f}"]]
+        else:
+            rows.append(["circle fit", circ.get("message", "not done")])
+        parts.append(table(rows))
+
+        # ---- residual displacements
+        parts.append("<h2>Residual displacements (relative to the base)</h2>")
+        res = analysis.get("residual", {})
+        groups = res.get("groups", {})
+        parts.append(table([[k, num(v["residual_ux_m"]), num(v["residual_uy_m"]), num(v["residual_total_m"]),
+                             v["particles"]] for k, v in groups.items()],
+                           ["group", "ux [m]", "uy [m]", "total [m]", "particles"]))
+        parts.append(f"<p>Crest settlement (mean of the crest surface particles, positive down): "
+                     f"{esc(res.get('crest_settlement_m'))} m; at the crest centre: "
+                     f"{esc(res.get('crest_center_settlement_m'))} m. Base: "
+                     f"{esc(res.get('base_zone') or 'none (fixed frame)')}.</p>")
+        csv = os.path.join(os.path.dirname(apath), "residual_displacements.csv")
+        if os.path.exists(csv):
+            data = np.genfromtxt(csv, delimiter=",", names=True, dtype=None, encoding="utf-8")
+            names = [n for n in data.dtype.names if n.endswith("_ux_m")]
+            if data.size > 0 and names:
+                fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+                tt = np.atleast_1d(data["time_s"])
+                for n in names:
+                    base = n[:-5]
+                    axs[0].plot(tt, np.atleast_1d(data[base + "_ux_m"]), ".-", label=base)
+                    axs[1].plot(tt, np.atleast_1d(data[base + "_uy_m"]), ".-", label=base)
+                axs[0].set_ylabel("ux [m]")
+                axs[1].set_ylabel("uy [m]")
+                axs[1].set_xlabel("time [s]")
+                axs[0].legend(fontsize=7, ncol=3)
+                for a in axs:
+                    a.grid(alpha=0.3)
+                parts.append(figure("residual", "Displacement relative to the base, at the snapshots", fig,
+                                    "CSV: residual_displacements.csv"))
+        mons = [n for n in (f["histories/monitors"] if "histories/monitors" in f else [])]
+        if mons:
+            fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+            for n in mons:
+                g = f["histories/monitors"][n]
+                axs[0].plot(g["time"][...], g["ux"][...], label=n)
+                axs[1].plot(g["time"][...], g["uy"][...], label=n)
+            axs[0].set_ylabel("ux [m]")
+            axs[1].set_ylabel("uy [m]")
+            axs[1].set_xlabel("time [s]")
+            axs[0].legend(fontsize=7, ncol=3)
+            for a in axs:
+                a.grid(alpha=0.3)
+            parts.append(figure("monitors", "Monitor displacement histories", fig,
+                                "as recorded (histories/monitors, absolute, re-referenced after the geostatic "
+                                "stage); CSV: histories/monitors_*.csv"))
+
+        # ---- performance check
+        parts.append("<h2>Performance check</h2>")
+        perf = analysis.get("performance", {})
+        checks = perf.get("checks", [])
+        if checks:
+            parts.append(table([[c.get("criterion"), c.get("what", c.get("note", "")), num(c.get("value_m")),
+                                 num(c.get("limit_m")), num(c.get("margin_m")),
+                                 {True: "PASS", False: "FAIL", None: "n/a"}[c.get("pass")]] for c in checks],
+                               ["criterion", "definition", "value [m]", "allowable [m]", "margin [m]", "result"]))
+            parts.append(f"<p>Overall: <b>{'PASS' if perf.get('pass') else 'FAIL'}</b></p>")
+        else:
+            parts.append("<p>The scene sets no [criteria]: nothing checked.</p>")
+
+        # ---- screening comparison
+        parts.append("<h2>Screening comparison (Newmark rigid block)</h2>")
+        scr = analysis.get("screening", {})
+        if scr.get("available"):
+            parts.append(table([["ky (Bishop, scene) [g]", num(scr["ky_g"])],
+                                ["sliding direction", scr["direction"]],
+                                ["Newmark rigid block [cm]", num(scr["newmark_rigid_cm"])],
+                                ["particle run: sliding mass along the slip direction [cm]", num(scr["sliding_mass_cm"])],
+                                ["ratio particle / block", num(scr["ratio_particle_to_block"])],
+                                ["definition", scr["definition"]]]))
+        else:
+            parts.append(f"<p>Not available: {esc(scr.get('reason', 'no analysis'))}</p>")
+
+        # ---- run statistics
+        parts.append("<h2>Run statistics</h2>")
+        rows = [["particles", f["particles/kind"].shape[0]], ["soil particles", int(np.sum(soil))],
+                ["snapshots", len(snaps)]]
+        if snaps:
+            rows.append(["last snapshot", f"t = {snaps[-1].attrs['time']:.6g} s, step {snaps[-1].attrs['step']}"])
+        parts.append(table(rows))
+        if summary is not None:
+            parts.append("<h3>summary.json</h3>")
+            parts.append(table([[k, num(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v]
+                                for k, v in flatten(summary)], ["key", "value"]))
+        else:
+            parts.append("<p>No summary.json beside the results file (the run did not finish).</p>")
+        if "histories/energy/time" in f and len(f["histories/energy/time"]) > 1:
+            g = f["histories/energy"]
+            fig, a = plt.subplots(figsize=(8, 3.5))
+            for k in g:
+                if k not in ("time", "balance_error"):
+                    a.plot(g["time"][...], g[k][...], label=k)
+            a.set_xlabel("time [s]")
+            a.set_ylabel("J/m")
+            a.legend(fontsize=7, ncol=3)
+            a.grid(alpha=0.3)
+            parts.append(figure("energy", "Energy", fig, "histories/energy"))
+
+    page = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>embank report</title><style>"
+            "body{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}"
+            "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;padding:2px 6px;"
+            "font-size:90%}.warn{background:#fee;padding:0.5em}img{max-width:100%}"
+            "</style></head><body>\n" + "".join(parts) + "</body></html>\n")
+    tmp = outpath + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as out:
+        out.write(page)
+    os.replace(tmp, outpath)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
