@@ -124,6 +124,108 @@ PY
     "$embank" newmark "$tmp/synth.txt" --ky 0.1 --ky-from "$gl" --json >/dev/null 2>&1
     [ $? -eq 2 ] || fail "--ky with --ky-from must exit 2"
     ;;
+  analyse_json)
+    # Residual displacements, failure surface and the [criteria] check of a run's file.
+    { cat "$data/scenes/tiny.toml"; printf '[criteria]\ncrest_settlement = 1.0\nlateral_displacement = 1e-9\nmonitors = [{ name = "top", total = 1.0 }, { name = "nowhere", total = 1.0 }]\n'; } >"$tmp/crit.toml"
+    "$embank" run "$tmp/crit.toml" -o "$tmp/out" --no-report --no-progress >/dev/null 2>"$tmp/stderr" || fail "run: $(cat "$tmp/stderr")"
+    [ ! -e "$tmp/out/report.html" ] || fail "--no-report wrote a report"
+    "$embank" analyse "$tmp/out/results.h5" --json >"$tmp/an.json" 2>"$tmp/stderr" || fail "analyse: $(cat "$tmp/stderr")"
+    "$py" - "$tmp/an.json" "$tmp/out" <<'PY' || fail "analyse JSON: $(head -c 2000 "$tmp/an.json")"
+import json, os, sys
+text = open(sys.argv[1]).read()
+assert text.strip().count("\n") == 0
+o = json.loads(text)
+assert o["status"] == "completed"
+r = o["residual"]
+assert r["base_zone"] == "base", r["base_zone"]
+assert r["crest_settlement_m"] is not None and "monitor:top" in r["groups"]
+checks = {c["criterion"]: c for c in o["performance"]["checks"]}
+assert checks["crest_settlement"]["pass"] is True
+assert abs(checks["crest_settlement"]["margin_m"] - (1.0 - r["crest_settlement_m"])) < 1e-12
+assert checks["lateral_displacement"]["pass"] is False  # 1 nm cannot hold under shaking
+assert checks["monitor:top"]["pass"] is True and checks["monitor:nowhere"]["pass"] is None
+assert o["performance"]["pass"] is False
+assert o["failure"]["has_plastic_strain"] is False and o["failure"]["circle"]["fitted"] is False
+assert o["screening"]["available"] is False  # elastic soil: no ky
+out = sys.argv[2]
+for f in ("analysis.json", "residual_displacements.csv", "histories/base.csv", "histories/monitors_top.csv"):
+    assert os.path.getsize(os.path.join(out, f)) > 0, f
+rows = open(os.path.join(out, "residual_displacements.csv")).read().splitlines()
+assert rows[0].startswith("time_s,") and len(rows) == o["snapshots"] + 1, (rows[0], len(rows))
+PY
+    ;;
+  report_html)
+    # embank run ends with a report: every figure a decodable PNG, summary.json's numbers in it.
+    "$embank" run "$data/scenes/tiny.toml" -o "$tmp/out" --no-progress >/dev/null 2>"$tmp/stderr" || fail "run: $(cat "$tmp/stderr")"
+    [ -s "$tmp/out/report.html" ] || fail "no report.html after embank run: $(cat "$tmp/stderr")"
+    "$py" - "$tmp/out/report.html" "$tmp/out/summary.json" <<'PY' || fail "report content"
+import base64, io, json, re, sys
+import matplotlib.image as mpimg
+page = open(sys.argv[1], encoding="utf-8").read()
+assert "http://" not in page and "https://" not in page, "the page must not load from the network"
+figs = dict(re.findall(r'<figure id="fig-([a-z]+)">.*?src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page, re.S))
+for need in ("motion", "spectrum", "section", "snapshots", "residual", "monitors", "energy"):
+    assert need in figs, (need, sorted(figs))
+for name, b64 in figs.items():
+    raw = base64.b64decode(b64)
+    assert raw[:8] == b"\x89PNG\r\n\x1a\n", name
+    img = mpimg.imread(io.BytesIO(raw), format="png")
+    assert img.shape[0] > 50 and img.shape[1] > 50, (name, img.shape)
+    assert img.std() > 0, name  # not a blank image
+def flat(o):
+    if isinstance(o, dict):
+        for v in o.values():
+            yield from flat(v)
+    elif isinstance(o, list):
+        for v in o:
+            yield from flat(v)
+    else:
+        yield o
+nums = [v for v in flat(json.load(open(sys.argv[2]))) if isinstance(v, (int, float)) and not isinstance(v, bool)]
+assert nums
+for v in nums:
+    assert json.dumps(v) in page, v
+PY
+    "$embank" report "$tmp/out/results.h5" -o "$tmp/other.html" --json >"$tmp/rep.json" || fail "embank report failed"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert o["report"].endswith("other.html")' "$tmp/rep.json" || fail "report JSON"
+    [ -s "$tmp/other.html" ] || fail "no other.html"
+    EMBANK_PYTHON=/bin/false "$embank" report "$tmp/out/results.h5" -o "$tmp/x.html" >/dev/null 2>"$tmp/stderr"
+    [ $? -eq 1 ] || fail "a Python without matplotlib must exit 1"
+    grep -q "matplotlib" "$tmp/stderr" || fail "the error does not say what is missing: $(cat "$tmp/stderr")"
+    ;;
+  killed_report)
+    # A run stopped by SIGKILL, SIGINT or SIGTERM leaves a file that still gives a report.
+    sed -e 's/^duration = 0.3/duration = 100.0/' -e 's/^snapshot_interval = 0.1/snapshot_interval = 0.02/' \
+      "$data/scenes/tiny.toml" >"$tmp/long.toml"
+    for sig in KILL INT TERM; do
+      rm -rf "$tmp/k"
+      # A background job of a non-interactive shell ignores SIGINT: restore the default first.
+      "$py" -c 'import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); os.execv(sys.argv[1], sys.argv[1:])' \
+        "$embank" run "$tmp/long.toml" -o "$tmp/k" --no-report --no-progress >/dev/null 2>"$tmp/run.err" &
+      pid=$!
+      for i in $(seq 1 600); do
+        n=$(grep -c '<Grid Name="snapshot_' "$tmp/k/results.xdmf" 2>/dev/null)
+        [ "${n:-0}" -ge 4 ] && break
+        sleep 0.1
+      done
+      [ "${n:-0}" -ge 4 ] || { kill -KILL $pid 2>/dev/null; fail "$sig: the run wrote no snapshots in 60 s"; }
+      kill -$sig $pid
+      for i in $(seq 1 100); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
+      if kill -0 $pid 2>/dev/null; then kill -KILL $pid; fail "$sig did not stop the run"; fi
+      wait $pid 2>/dev/null
+      "$embank" report "$tmp/k/results.h5" -o "$tmp/k/report.html" --json >"$tmp/rep.json" 2>"$tmp/stderr" \
+        || fail "$sig: no report of the stopped run: $(cat "$tmp/stderr")"
+      "$py" - "$tmp/k/report.html" "$tmp/k/analysis.json" <<'PY' || fail "$sig: report of the stopped run"
+import json, sys
+page = open(sys.argv[1], encoding="utf-8").read()
+a = json.load(open(sys.argv[2]))
+assert a["status"] == "running", a["status"]
+assert a["snapshots"] >= 4, a["snapshots"]
+assert "stopped before it finished" in page
+assert 'id="fig-section"' in page and 'id="fig-residual"' in page
+PY
+    done
+    ;;
   *)
     fail "unknown case $case"
     ;;
