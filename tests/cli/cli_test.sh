@@ -153,6 +153,22 @@ for f in ("analysis.json", "residual_displacements.csv", "histories/base.csv", "
 rows = open(os.path.join(out, "residual_displacements.csv")).read().splitlines()
 assert rows[0].startswith("time_s,") and len(rows) == o["snapshots"] + 1, (rows[0], len(rows))
 PY
+    # With strength (Drucker-Prager): plastic strain in the file, the screening uses the scene's ky.
+    sed -e 's/^density = 1800.0/density = 1800.0\nmodel = "drucker_prager"\nc = 2.0e4\nphi = 30.0\ncutting = false/' \
+      "$data/scenes/tiny.toml" >"$tmp/dp.toml"
+    "$embank" run "$tmp/dp.toml" -o "$tmp/dp" --no-report --no-progress >/dev/null 2>"$tmp/stderr" || fail "dp run: $(cat "$tmp/stderr")"
+    "$embank" analyse "$tmp/dp/results.h5" --json >"$tmp/dp.json" || fail "dp analyse"
+    "$embank" stability "$tmp/dp.toml" --json >"$tmp/dpst.json" || fail "dp stability"
+    "$py" - "$tmp/dp.json" "$tmp/dpst.json" <<'PY' || fail "dp screening: $(head -c 3000 "$tmp/dp.json")"
+import json, sys
+o = json.load(open(sys.argv[1]))
+st = json.load(open(sys.argv[2]))
+assert o["failure"]["has_plastic_strain"] is True
+s = o["screening"]
+assert s["available"] is True, s
+assert s["ky_g"] == st["ky_g"], (s["ky_g"], st["ky_g"])
+assert s["newmark_rigid_cm"] >= 0.0 and s["base_record"]["samples"] > 10
+PY
     ;;
   report_html)
     # embank run ends with a report: every figure a decodable PNG, summary.json's numbers in it.
