@@ -267,4 +267,16 @@ json analyse_results(const AnalyseOptions& opt) {
   return out;
 }
 
+void add_analysis_to_summary(json& summary, const json& analysis) {
+  summary["performance"] = analysis.at("performance");
+  const json& r = analysis.at("residual");
+  summary["residual"] = {{"base_zone", r.at("base_zone")},
+                         {"crest_settlement_m", r.at("crest_settlement_m")},
+                         {"crest_center_settlement_m", r.at("crest_center_settlement_m")},
+                         {"max_lateral_m", r.at("max_lateral_m")}};
+  json s = analysis.at("screening");
+  s.erase("definition");
+  summary["screening"] = s;
+}
+
 }  // namespace embank::app

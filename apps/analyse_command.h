@@ -25,4 +25,10 @@ struct AnalyseOptions {
 
 nlohmann::json analyse_results(const AnalyseOptions& opt);
 
+/// What `embank run` adds to its summary (and summary.json) from the analysis:
+/// "performance" (the pass/fail table with margins), "residual" (crest settlement, crest
+/// centre settlement, largest lateral displacement [m]) and "screening" (ky, Newmark block
+/// and sliding mass [cm], or why not available).
+void add_analysis_to_summary(nlohmann::json& summary, const nlohmann::json& analysis);
+
 }  // namespace embank::app

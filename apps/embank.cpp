@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -209,6 +211,14 @@ int main(int argc, char** argv) {
       opt.threads = threads;
       opt.progress = !no_progress;
       auto summary = embank::app::run_scene(s, opt);
+      try {  // the answers: performance check, residuals, screening, into summary.json too
+        embank::app::AnalyseOptions ao;
+        ao.results = std::filesystem::path(out_dir) / "results.h5";
+        embank::app::add_analysis_to_summary(summary, embank::app::analyse_results(ao));
+        std::ofstream(std::filesystem::path(out_dir) / "summary.json") << summary.dump(2) << "\n";
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "embank run: warning: no analysis of the results: %s\n", e.what());
+      }
       if (!no_report) {
         try {
           const auto r = embank::app::make_report({std::filesystem::path(out_dir) / "results.h5", {}});

@@ -145,6 +145,9 @@ assert abs(checks["crest_settlement"]["margin_m"] - (1.0 - r["crest_settlement_m
 assert checks["lateral_displacement"]["pass"] is False  # 1 nm cannot hold under shaking
 assert checks["monitor:top"]["pass"] is True and checks["monitor:nowhere"]["pass"] is None
 assert o["performance"]["pass"] is False
+summary = json.load(open(os.path.join(sys.argv[2], "summary.json")))  # embank run adds the table
+assert summary["performance"] == o["performance"], summary.get("performance")
+assert summary["residual"]["crest_settlement_m"] == r["crest_settlement_m"]
 assert o["failure"]["has_plastic_strain"] is False and o["failure"]["circle"]["fitted"] is False
 assert o["screening"]["available"] is False  # elastic soil: no ky
 out = sys.argv[2]
