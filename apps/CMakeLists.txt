@@ -1,7 +1,7 @@
 add_library(embank_verify verify/verify_cases.cpp verify/verify_plastic.cpp verify/verify_driver.cpp)
 target_include_directories(embank_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(embank_verify PUBLIC embank_solver embank_geometry nlohmann_json::nlohmann_json
-  PRIVATE embank_warnings embank_tuning)
+  PRIVATE embank_stability embank_warnings embank_tuning)
 
 add_library(embank_run run_driver.cpp srm_command.cpp stability_command.cpp analyse_command.cpp report_command.cpp)
 target_include_directories(embank_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "embank/geometry/lattice.h"
+#include "embank/postproc/stability.h"
 #include "embank/solver/mps_elastic.h"
 #include "embank/solver/simulation.h"
 #include "verify.h"
@@ -432,6 +433,41 @@ std::vector<Row> run_patch(bool) {
   return rows;
 }
 
+/// Griffiths and Lane (1999) example 1 by Bishop's simplified method (docs/stability.md)
+/// against the Bishop and Morgenstern chart value 1.38 (validation.md item 7), the
+/// resolution being the number of slices (searched and reported with the same count).
+std::vector<Row> run_bishop(bool quick) {
+  postproc::StabilityModel m;
+  postproc::StabilityZone z;
+  z.name = "slope";
+  z.unit_weight = 20.0e3;
+  z.cohesion = 10.0e3;
+  z.friction_angle = 20.0;
+  z.polygon = {{-6.0, 0.0}, {26.0, 0.0}, {6.0, 10.0}, {-6.0, 10.0}};
+  m.zones.push_back(z);
+  std::vector<Row> rows;
+  const std::vector<int> slices = quick ? std::vector<int>{25} : std::vector<int>{25, 50, 100, 200};
+  for (int n : slices) {
+    postproc::StabilityOptions o;
+    o.slices = n;
+    o.search_slices = n;
+    const auto t0 = std::chrono::steady_clock::now();
+    const postproc::StabilityResult r = postproc::critical_circle(m, o);
+    const double wall = seconds_since(t0);
+    Row row;
+    row.case_name = "bishop";
+    row.quantity = "FOS vs chart 1.38, " + std::to_string(n) + " slices (rel)";
+    row.wall_s = wall;
+    row.value = r.critical.fos;
+    row.reference = 1.38;
+    row.error = relative_error(row.value, row.reference);
+    row.tolerance = 0.02;
+    row.pass = row.error <= row.tolerance;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 }  // namespace
 
 double relative_error(double value, double reference) {
@@ -452,6 +488,10 @@ const std::vector<Case>& all_cases() {
        run_damping},
     };
     for (auto& p : plastic_cases()) c.push_back(std::move(p));
+    c.push_back({"bishop",
+                 "Griffiths-Lane 1999 ex. 1 by Bishop's simplified method, chart FOS 1.38, 25-200 slices "
+                 "(validation.md 7, docs/stability.md)",
+                 run_bishop});
     return c;
   }();
   return cases;
