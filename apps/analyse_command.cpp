@@ -12,6 +12,7 @@
 #include "embank/postproc/results_reader.h"
 #include "embank/postproc/stability.h"
 #include "embank/seismic/newmark.h"
+#include "embank/seismic/spectrum.h"
 
 namespace embank::app {
 namespace {
@@ -179,6 +180,34 @@ json analyse_results(const AnalyseOptions& opt) {
   for (const json& c : checks) all = all && c["pass"].is_boolean() && c["pass"].get<bool>();
   perf["pass"] = checks.empty() ? json(nullptr) : json(all);
   out["performance"] = perf;
+
+  // Input motion: the base acceleration and its response spectrum (seismic/spectrum.h).
+  {
+    std::vector<double> ax;
+    double dt = 0.0;
+    json mj;
+    if (base_record(r, ax, dt)) {
+      double pga = 0.0;
+      for (double a : ax) pga = std::max(pga, std::abs(a));
+      mj["available"] = true;
+      mj["dt_s"] = dt;
+      mj["samples"] = ax.size();
+      mj["pga_g"] = pga / seismic::kStandardGravity;
+      if (pga > 0.0) {
+        seismic::Record rec;
+        rec.dt = dt;
+        rec.accel = ax;
+        const seismic::ResponseSpectrum sp = seismic::response_spectrum(rec);
+        json psa = json::array();
+        for (double v : sp.psa_mps2) psa.push_back(v / seismic::kStandardGravity);
+        mj["spectrum"] = {{"damping", sp.damping}, {"periods_s", sp.periods_s}, {"psa_g", psa},
+                          {"method", "Nigam-Jennings (seismic/spectrum.h)"}};
+      }
+    } else {
+      mj["available"] = false;
+    }
+    out["input_motion"] = mj;
+  }
 
   // Newmark comparison: the rigid block for the recorded base acceleration and the scene's
   // ky against the particle run's sliding mass.

@@ -15,7 +15,6 @@ import base64
 import html
 import io
 import json
-import math
 import os
 import sys
 
@@ -80,32 +79,6 @@ def snapshots(f):
     return [f["snapshots"][n] for n in sorted(f["snapshots"], key=int)]
 
 
-def response_spectrum(acc, dt, periods, zeta=0.05):
-    """Pseudo-spectral acceleration [same unit as acc] by Newmark's average acceleration
-    method on each SDOF oscillator (sub-stepped to dt <= T/20)."""
-    out = []
-    for T in periods:
-        w = 2 * math.pi / T
-        n = max(1, int(math.ceil(dt / (T / 20))))
-        h = dt / n
-        a_in = np.interp(np.arange(0, len(acc) * n) * h, np.arange(len(acc)) * dt, acc)
-        k = w * w
-        c = 2 * zeta * w
-        kh = k + 2 * c / h + 4 / h ** 2
-        u = v = 0.0
-        a = -a_in[0]
-        umax = 0.0
-        for p in -a_in[1:]:
-            dp = p + (4 / h ** 2 * u + 4 / h * v + a) + c * (2 / h * u + v)
-            un = dp / kh
-            vn = 2 / h * (un - u) - v
-            an = 4 / h ** 2 * (un - u) - 4 / h * v - a
-            u, v, a = un, vn, an
-            umax = max(umax, abs(u))
-        out.append(w * w * umax)
-    return np.array(out)
-
-
 def main(argv):
     if len(argv) < 4:
         print(__doc__, file=sys.stderr)
@@ -168,16 +141,15 @@ def main(argv):
             parts.append(figure("motion", "Base motion", fig,
                                 "horizontal acceleration of the base wall (histories/base/ax); velocity and "
                                 "displacement by trapezoidal integration, no baseline correction."))
-            periods = np.logspace(math.log10(0.02), math.log10(5.0), 40)
-            if np.any(au != 0):
-                psa = response_spectrum(au, dt, periods)
+            spec = analysis.get("input_motion", {}).get("spectrum")
+            if spec:
                 fig, a = plt.subplots(figsize=(6, 3.5))
-                a.semilogx(periods, psa / G)
+                a.semilogx(spec["periods_s"], spec["psa_g"])
                 a.set_xlabel("period [s]")
                 a.set_ylabel("PSA [g]")
                 a.grid(alpha=0.3, which="both")
-                parts.append(figure("spectrum", "Response spectrum, 5 % damping", fig,
-                                    f"of the base acceleration sampled at {dt:.4g} s (Newmark average acceleration)."))
+                parts.append(figure("spectrum", f"Response spectrum, {100 * spec['damping']:.0f} % damping", fig,
+                                    f"of the base acceleration resampled at {dt:.4g} s ({spec['method']})."))
                 parts.append(f"<p>PGA {np.max(np.abs(au)) / G:.4g} g, PGV {np.max(np.abs(vel)) * 100:.4g} cm/s, "
                              f"PGD {np.max(np.abs(disp)) * 100:.4g} cm (of the base wall).</p>")
             else:
