@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +18,9 @@
 #include "embank/seismic/screening_commands.h"
 #include "embank/geometry/section_command.h"
 #include "srm_command.h"
+#include "stability_command.h"
+#include "analyse_command.h"
+#include "report_command.h"
 #include "run_driver.h"
 #include "verify/verify_driver.h"
 
@@ -56,6 +61,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   run->add_flag("--no-progress", no_progress, "No progress display");
   run->add_flag("--json", json, "Print the summary as one JSON object on stdout");
+  bool no_report = false;
+  run->add_flag("--no-report", no_report, "No DIR/report.html (embank report) at the end");
 
   // embank scene check|schema
   auto* scene = app.add_subcommand("scene", "Scene files");
@@ -164,6 +171,30 @@ int main(int argc, char** argv) {
   srm->add_option("--material", srm_opt.materials, "Material to reduce (default: every drucker_prager one)");
   srm->add_flag("--json", json, "One JSON object");
 
+  // embank stability
+  auto* stability = app.add_subcommand("stability", "Limit equilibrium (Bishop): FOS, critical circle, ky");
+  embank::app::StabilityCommandOptions stab_opt;
+  stability->add_option("scene", stab_opt.scene, "Scene file")->required();
+  stability->add_option("--kh", stab_opt.kh, "Horizontal seismic coefficient [g]")->capture_default_str();
+  stability->add_flag("--json", json, "One JSON object");
+  // embank analyse
+  auto* analyse = app.add_subcommand("analyse", "Residual displacements, failure surface, performance check of a results file");
+  embank::app::AnalyseOptions an_opt;
+  analyse->add_option("results", an_opt.results, "Results file (results.h5)")->required();
+  analyse->add_option("-o,--output", an_opt.out_dir, "Folder for analysis.json and the CSVs (default: the results file's)");
+  analyse->add_option("--moving-threshold", an_opt.moving_threshold, "Displacement [m] above which a particle moves")
+      ->capture_default_str();
+  analyse->add_flag("--json", json, "One JSON object");
+  // embank report
+  auto* report_cmd = app.add_subcommand("report", "Self-contained HTML report of a results file (Python matplotlib)");
+  embank::app::ReportOptions rep_opt;
+  report_cmd->add_option("results", rep_opt.results, "Results file (results.h5)")->required();
+  report_cmd->add_option("-o,--output", rep_opt.output, "HTML file (default: report.html beside the results)");
+  report_cmd->add_flag("--json", json, "One JSON object");
+  std::string ky_from;
+  newmark->add_option("--ky-from", ky_from, "Take ky from the critical circle of this scene (embank stability)")
+      ->excludes("--ky");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -179,7 +210,26 @@ int main(int argc, char** argv) {
       opt.out_dir = out_dir;
       opt.threads = threads;
       opt.progress = !no_progress;
-      const auto summary = embank::app::run_scene(s, opt);
+      auto summary = embank::app::run_scene(s, opt);
+      try {  // the answers: performance check, residuals, screening, into summary.json too
+        embank::app::AnalyseOptions ao;
+        ao.results = std::filesystem::path(out_dir) / "results.h5";
+        embank::app::add_analysis_to_summary(summary, embank::app::analyse_results(ao));
+        std::ofstream(std::filesystem::path(out_dir) / "summary.json") << summary.dump(2) << "\n";
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "embank run: warning: no analysis of the results: %s\n", e.what());
+      }
+      if (!no_report) {
+        try {
+          const auto r = embank::app::make_report({std::filesystem::path(out_dir) / "results.h5", {}});
+          summary["report"] = r["report"];
+          std::fprintf(stderr, "report: %s\n", r["report"].get<std::string>().c_str());
+        } catch (const std::exception& e) {  // the run itself succeeded
+          summary["report"] = nullptr;
+          summary["report_error"] = e.what();
+          std::fprintf(stderr, "embank run: warning: no report: %s\n", e.what());
+        }
+      }
       if (json) std::cout << summary.dump() << std::endl;
       std::fprintf(stderr, "results: %s (ParaView: %s), summary: %s/summary.json\n",
                    summary["results"].get<std::string>().c_str(), summary["xdmf"].get<std::string>().c_str(),
@@ -218,7 +268,11 @@ int main(int argc, char** argv) {
     if (*rproc) return print(embank::seismic::record_process(proc_opt));
     if (*rsynth) return print(embank::seismic::record_synth(synth_opt));
     if (*newmark) {
+      if (!batch.empty() && !ky_from.empty()) {
+        throw embank::InputError("", 0, "--ky-from", "no --ky-from with --batch (the CSV gives each row's ky)");
+      }
       if (!batch.empty()) return print(embank::seismic::newmark_batch_command(batch));
+      if (!ky_from.empty()) nm.ky_g = embank::app::scene_yield_coefficient(embank::load_scene(ky_from));
       if (nm_file.empty()) throw embank::InputError("", 0, "newmark", "name a record FILE or --batch CASES.csv");
       if (empirical) {
         embank::seismic::NewmarkEmpiricalOptions e;
@@ -226,7 +280,9 @@ int main(int argc, char** argv) {
         e.ky_g = nm.ky_g;
         if (newmark->count("--magnitude")) e.magnitude = magnitude;
         if (newmark->count("--ts")) e.ts_s = ts;
-        return print(embank::seismic::newmark_empirical_command(e));
+        auto j = embank::seismic::newmark_empirical_command(e);
+        if (!ky_from.empty()) j["ky_from"] = ky_from;
+        return print(j);
       }
       nm.file = nm_file;
       if (newmark->count("--scale-pga")) nm.scale_pga_g = scale_pga;
@@ -235,9 +291,14 @@ int main(int argc, char** argv) {
       if (newmark->count("--vs-base")) nm.vs_base_mps = vs_base;
       if (newmark->count("--damping")) nm.damping = damping;
       if (newmark->count("--ref-strain")) nm.ref_strain = ref_strain;
-      return print(embank::seismic::newmark_command(nm));
+      auto j = embank::seismic::newmark_command(nm);
+      if (!ky_from.empty()) j["ky_from"] = ky_from;
+      return print(j);
     }
     if (*srm) return print(embank::app::run_srm(srm_opt));
+    if (*stability) return print(embank::app::stability_command(stab_opt));
+    if (*analyse) return print(embank::app::analyse_results(an_opt));
+    if (*report_cmd) return print(embank::app::make_report(rep_opt));
     if (*section) {
       const auto report = embank::geometry::section_command(embank::load_scene(section_scene), section_opt);
       if (json) {
