@@ -2,14 +2,18 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 
 #include "embank/core/error.h"
 #include "embank/core/version.h"
 #include "embank/geometry/build.h"
 #include "embank/postproc/results_writer.h"
+#include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
 
 namespace embank::app {
@@ -32,8 +36,22 @@ class RunObserver : public solver::Observer {
           {"monitors/" + m.name, {"ux", "uy", "vx", "vy", "ax", "ay"},
            {"m", "m", "m/s", "m/s", "m/s2", "m/s2"}}));
     }
-    base_ = writer_.add_series({"base", {"ax", "ay"}, {"m/s2", "m/s2"}});
+    base_ = writer_.add_series({"base",
+                                {"ax", "ay", "ux", "uy", "vx", "vy"},
+                                {"m/s2", "m/s2", "m", "m", "m/s", "m/s"}});
+    stages_ = writer_.add_series({"stages",
+                                  {"index", "t_start", "steps", "converged"},
+                                  {"-", "s", "-", "-"}});
+    peak_.assign(sim.monitors().size(), {0.0, 0.0});
   }
+
+  /// One row per finished stage, at its end time.
+  void on_stage(const solver::StageResult& r, std::size_t index) {
+    writer_.append(stages_, r.t_end,
+                   {static_cast<double>(index), r.t_start, static_cast<double>(r.steps), r.converged ? 1.0 : 0.0});
+  }
+  /// Peak |ux|, |uy| of monitor k over the histories (relative to the base).
+  std::array<double, 2> peak(std::size_t k) const { return peak_[k]; }
 
   void on_history(const solver::Simulation& sim) override {
     const auto& e = sim.energy();
@@ -46,9 +64,11 @@ class RunObserver : public solver::Observer {
       const auto d = sim.monitor_displacement(k), v = sim.monitor_velocity(k),
                  a = sim.monitor_acceleration(k);
       writer_.append(monitor_series_[k], t, {d.x(), d.y(), v.x(), v.y(), a.x(), a.y()});
+      peak_[k][0] = std::max(peak_[k][0], std::abs(d.x()));
+      peak_[k][1] = std::max(peak_[k][1], std::abs(d.y()));
     }
-    const auto b = sim.base_acceleration();
-    writer_.append(base_, t, {b.x(), b.y()});
+    const auto b = sim.base_acceleration(), bd = sim.base_displacement(), bv = sim.base_velocity();
+    writer_.append(base_, t, {b.x(), b.y(), bd.x(), bd.y(), bv.x(), bv.y()});
     last_energy_error_ = e.balance_error();
   }
 
@@ -111,8 +131,9 @@ class RunObserver : public solver::Observer {
   postproc::ResultsWriter& writer_;
   bool tty_, log_;
   Clock::time_point start_, last_print_{};
-  int energy_ = 0, base_ = 0;
+  int energy_ = 0, base_ = 0, stages_ = 0;
   std::vector<int> monitor_series_;
+  std::vector<std::array<double, 2>> peak_;
   solver::SnapshotFields fields_;
   int snapshots_ = 0;
   double last_energy_error_ = 0.0;
@@ -146,7 +167,30 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   std::filesystem::create_directories(opt.out_dir);
   // The geometry module turns the scene's rectangles or section into particles (and adds a
   // section's walls and named monitors to the scene the solver runs).
-  const geometry::BuiltScene built = geometry::build_scene(scene);
+  geometry::BuiltScene built = geometry::build_scene(scene);
+  // Record and synthetic motions: read, processed and checked here (the solver would do
+  // it too) so that the summary can say what drives the walls.
+  nlohmann::json motions = nlohmann::json::object();
+  for (std::size_t k = 0; k < built.scene.walls.size(); ++k) {
+    WallSpec& w = built.scene.walls[k];
+    if (!seismic::needs_resolution(w.motion)) continue;
+    const bool section_base = scene.geometry.source != GeometrySource::kRectangles && w.name == "base";
+    const auto info = seismic::resolve_motion(
+        w.motion, scene.source.string(), section_base ? "geometry.base.motion" : "walls[" + std::to_string(k) + "].motion");
+    motions[w.name] = {{"description", info.description},
+                       {"dt_s", info.dt_s},
+                       {"duration_s", info.duration_s},
+                       {"t0_s", w.motion.t0},
+                       {"pga_g", info.pga_mps2 / 9.80665},
+                       {"pgv_cms", 100.0 * info.pgv_mps},
+                       {"pgd_cm", 100.0 * info.pgd_m},
+                       {"final_velocity_cms", 100.0 * info.final_velocity_mps},
+                       {"final_displacement_cm", 100.0 * info.final_displacement_m},
+                       {"processing", info.processing}};
+    std::fprintf(stderr, "  wall %s: %s, %.4g s, PGA %.3g g, PGV %.3g cm/s, final velocity %.3g cm/s\n",
+                 w.name.c_str(), info.description.c_str(), info.duration_s, info.pga_mps2 / 9.80665,
+                 100.0 * info.pgv_mps, 100.0 * info.final_velocity_mps);
+  }
   solver::Simulation sim(built.scene, built.lattice);
   const auto& dt = sim.time_step();
   std::fprintf(stderr,
@@ -167,9 +211,15 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   const auto h5 = opt.out_dir / "results.h5";
   postproc::ResultsWriter writer(h5, run_header(scene, built.lattice));
   RunObserver obs(writer, sim, opt.progress);
+  const std::vector<StageSpec> stages = scene.run_stages();
   // The lattice before gravity; without a geostatic stage the dynamic stage's first
   // snapshot is that state already.
-  if (scene.geostatic.enabled) obs.on_snapshot(sim);
+  if (!stages.empty() && stages.front().type == StageType::kGeostatic) obs.on_snapshot(sim);
+  {
+    std::string names;
+    for (const auto& st : stages) names += (names.empty() ? "" : ",") + st.name;
+    writer.set_attribute("stages", names);
+  }
 
   nlohmann::json summary;
   summary["scene"] = scene.source.string();
@@ -184,19 +234,43 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   summary["contact"] = sim.contact() != nullptr;
   summary["results"] = h5.string();
   summary["xdmf"] = writer.xdmf_path().string();
+  if (!motions.empty()) summary["motions"] = motions;
+  nlohmann::json stage_json = nlohmann::json::array();
   const auto t_steps = Clock::now();
   try {
-    if (scene.geostatic.enabled) {
-      const auto g = sim.run_geostatic(&obs);
-      summary["geostatic"] = {{"steps", g.steps},
-                              {"converged", g.converged},
-                              {"force_ratio", g.force_ratio},
-                              {"kinetic_ratio", g.kinetic_ratio}};
-      std::fprintf(stderr, "%sgeostatic: %lld steps, force ratio %.2e, kinetic ratio %.2e%s\n",
-                   isatty(STDERR_FILENO) ? "\n" : "", static_cast<long long>(g.steps), g.force_ratio,
-                   g.kinetic_ratio, g.converged ? "" : " (NOT converged: max_steps reached)");
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+      const auto ts = Clock::now();
+      const solver::StageResult r = sim.run_stage(stages[k], &obs);
+      obs.on_stage(r, k);
+      nlohmann::json j = {{"name", r.name},
+                          {"steps", r.steps},
+                          {"converged", r.converged},
+                          {"t_start_s", r.t_start},
+                          {"t_end_s", r.t_end},
+                          {"wall_s", std::chrono::duration<double>(Clock::now() - ts).count()},
+                          {"bonds_cut_total", sim.bonds_cut()}};
+      const bool tty = isatty(STDERR_FILENO);
+      if (r.type == StageType::kGeostatic) {
+        j["force_ratio"] = r.force_ratio;
+        j["kinetic_ratio"] = r.kinetic_ratio;
+        summary["geostatic"] = {{"steps", r.steps},
+                                {"converged", r.converged},
+                                {"force_ratio", r.force_ratio},
+                                {"kinetic_ratio", r.kinetic_ratio}};
+        std::fprintf(stderr, "%s%s: %lld steps, force ratio %.2e, kinetic ratio %.2e%s\n", tty ? "\n" : "",
+                     r.name.c_str(), static_cast<long long>(r.steps), r.force_ratio, r.kinetic_ratio,
+                     r.converged ? "" : " (NOT converged: max_steps reached)");
+      } else if (r.type == StageType::kSettle) {
+        j["max_speed_mps"] = r.max_speed;
+        std::fprintf(stderr, "%s%s: %lld steps, t = %.3f s, max speed %.3g m/s%s\n", tty ? "\n" : "",
+                     r.name.c_str(), static_cast<long long>(r.steps), r.t_end, r.max_speed,
+                     r.converged ? " (motion died out)" : " (time limit reached)");
+      } else {
+        std::fprintf(stderr, "%s%s: %lld steps, t = %.3f s\n", tty ? "\n" : "", r.name.c_str(),
+                     static_cast<long long>(r.steps), r.t_end);
+      }
+      stage_json.push_back(j);
     }
-    sim.run_dynamic(&obs);
     obs.finish();
     writer.set_attribute("status", "completed");
   } catch (const RunError& e) {
@@ -211,6 +285,7 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
     writer.close();
     throw;
   }
+  summary["stages"] = stage_json;
   const double step_wall = std::chrono::duration<double>(Clock::now() - t_steps).count();
   writer.close();
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -226,11 +301,27 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   nlohmann::json mon = nlohmann::json::object();
   for (std::size_t k = 0; k < sim.monitors().size(); ++k) {
     const auto d = sim.monitor_displacement(k), v = sim.monitor_velocity(k);
+    const auto pk = obs.peak(k);
     mon[sim.monitors()[k].name] = {{"ux_m", d.x()}, {"uy_m", d.y()}, {"vx_mps", v.x()}, {"vy_mps", v.y()},
+                                   {"ux_cm", 100.0 * d.x()}, {"uy_cm", 100.0 * d.y()},
+                                   {"peak_ux_cm", 100.0 * pk[0]}, {"peak_uy_cm", 100.0 * pk[1]},
                                    {"particle", sim.monitors()[k].particle},
                                    {"snap_distance_m", sim.monitors()[k].snap_distance}};
   }
   summary["monitors"] = mon;
+  // The screening figures of an embankment, from the monitors of those names (relative to
+  // the base, final values): crest settlement (positive down), lateral displacement of the
+  // toes and the slope faces (positive towards +x).
+  nlohmann::json residual = nlohmann::json::object();
+  const auto final_of = [&](const char* name, int comp) -> std::optional<double> {
+    if (!mon.contains(name)) return std::nullopt;
+    return mon[name][comp == 0 ? "ux_cm" : "uy_cm"].get<double>();
+  };
+  if (auto v = final_of("crest_center", 1)) residual["crest_settlement_cm"] = -*v;
+  for (const char* m : {"crest_center", "toe_left", "toe_right", "slope_left", "slope_right"}) {
+    if (auto v = final_of(m, 0)) residual[std::string(m) + "_ux_cm"] = *v;
+  }
+  if (!residual.empty()) summary["residual"] = residual;
   std::ofstream(opt.out_dir / "summary.json") << summary.dump(2) << "\n";
   return summary;
 }

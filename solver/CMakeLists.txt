@@ -11,5 +11,5 @@ add_library(embank_solver
 target_include_directories(embank_solver PUBLIC include)
 target_link_libraries(embank_solver
   PUBLIC embank_core embank_lattice Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE embank_warnings embank_tuning)
+  PRIVATE embank_seismic embank_warnings embank_tuning)
 add_subdirectory(tests)

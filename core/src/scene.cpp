@@ -63,17 +63,24 @@ constexpr std::array<Named<ContactMode>, 3> kContactModes{{
     {ContactMode::kOn, "on"},
     {ContactMode::kOff, "off"},
 }};
-constexpr std::array<Named<MotionType>, 5> kMotionTypes{{
+constexpr std::array<Named<MotionType>, 7> kMotionTypes{{
     {MotionType::kFixed, "fixed"},
     {MotionType::kRicker, "ricker"},
     {MotionType::kSine, "sine"},
     {MotionType::kSweep, "sweep"},
     {MotionType::kTable, "table"},
+    {MotionType::kRecord, "record"},
+    {MotionType::kSynthetic, "synthetic"},
 }};
 constexpr std::array<Named<MotionQuantity>, 3> kMotionQuantities{{
     {MotionQuantity::kAcceleration, "acceleration"},
     {MotionQuantity::kVelocity, "velocity"},
     {MotionQuantity::kDisplacement, "displacement"},
+}};
+constexpr std::array<Named<StageType>, 3> kStageTypes{{
+    {StageType::kGeostatic, "geostatic"},
+    {StageType::kDynamic, "dynamic"},
+    {StageType::kSettle, "settle"},
 }};
 constexpr std::array<Named<GeometrySource>, 3> kGeometrySources{{
     {GeometrySource::kRectangles, "rectangles"},
@@ -157,7 +164,8 @@ const Section& scene_schema() {
   static const Section kTime{
       .doc = "Time stepping of the dynamic stage.",
       .entries = {
-          real("duration", kRequired, ge(0), "s", "length of the dynamic stage"),
+          real("duration", 0.0, ge(0), "s",
+               "length of the dynamic stage when there are no [[stages]] (then it must be 0)"),
           real_or_keyword("dt", "auto", {"auto"}, gt(0), "s",
                           "fixed time step, or \"auto\" for dt = courant l0 / c_P"),
           real("courant", 0.2, between(0, true, 1, false), "-",
@@ -189,6 +197,45 @@ const Section& scene_schema() {
           real("kinetic_tolerance", 1e-10, gt(0), "-",
                "kinetic energy / |work of gravity| at convergence"),
           integer("max_steps", 200000, ge(1), "-", "step limit of the geostatic stage"),
+      }};
+  static const Section kStage{
+      .doc =
+          "The stages of the run, in order. Without [[stages]] the run is the [geostatic] "
+          "stage (when enabled) then a dynamic stage of time.duration; with them, "
+          "geostatic.enabled must be false and time.duration 0. Time restarts at 0 at the "
+          "first dynamic stage and runs on through later dynamic and settle stages.",
+      .entries = {
+          choice("type", kRequired, names_of(kStageTypes),
+                 "geostatic: gravity with local damping to equilibrium, displacements reset; "
+                 "dynamic: the walls' motions with Rayleigh damping; settle: no input until "
+                 "the motion dies out"),
+          real("local_damping", 0.8, between(0, true, 1, true), "-",
+               "Cundall's local damping coefficient alpha (geostatic)"),
+          real("force_tolerance", 1e-5, gt(0), "-",
+               "max |unbalanced force| / mean |m g| at convergence (geostatic)"),
+          real("kinetic_tolerance", 1e-10, gt(0), "-",
+               "kinetic energy / |work of gravity| at convergence (geostatic)"),
+          integer("max_steps", 200000, ge(1), "-", "step limit (geostatic)"),
+          real("duration", kRequired, gt(0), "s",
+               "length (dynamic) or time limit (settle) of the stage"),
+          real("velocity_tolerance", 1e-3, gt(0), "m/s",
+               "settle ends when no soil particle moves faster than this relative to the "
+               "base (checked every 25 steps)"),
+      },
+      .discriminator = "type",
+      .variants = {
+          {.value = "geostatic",
+           .doc = "gravity, local damping, stop at both tolerances or max_steps",
+           .keys = {{.key = "local_damping"},
+                    {.key = "force_tolerance"},
+                    {.key = "kinetic_tolerance"},
+                    {.key = "max_steps"}}},
+          {.value = "dynamic",
+           .doc = "the walls' motions for `duration`",
+           .keys = {{.key = "duration"}}},
+          {.value = "settle",
+           .doc = "walls at rest, until max speed < velocity_tolerance or `duration`",
+           .keys = {{.key = "duration"}, {.key = "velocity_tolerance"}}},
       }};
   static const Section kOutput{
       .doc = "What the results file records.",
@@ -274,7 +321,25 @@ const Section& scene_schema() {
               real("f_end", kRequired, gt(0), "Hz", "end frequency of the sweep"),
               real("duration", 0.0, ge(0), "s", "length of the signal"),
               text("file", kRequired,
-                   "table of (time [s], value) rows; relative to the scene file's folder"),
+                   "table: (time [s], value) rows; record: the accelerogram; relative to the "
+                   "scene file's folder"),
+              text("format", "auto",
+                   "record reader: auto (sniffed), peer-at2, knet, cosmos-v2, usgs-smc, text, csv"),
+              text("component", "",
+                   "record component: K-NET sibling extension, COSMOS channel or text column; "
+                   "empty: the file's own"),
+              choice("unit", "file", {"file", "g", "gal", "m/s2"},
+                     "record unit: as the file states, or this one (text files state none)"),
+              text("processing", "baseline:1 taper:0.05 bandpass:0.1:25",
+                   "record processing steps separated by spaces, in the grammar of `embank "
+                   "record process` (docs/seismic-records.md); \"\" : none"),
+              boolean("allow_drift", false,
+                      "accept a processed record whose final velocity exceeds 1 % of its PGV"),
+              real("pga_g", 0.0, ge(0), "g",
+                   "target peak ground acceleration (record: 0 keeps the recorded one)"),
+              integer("seed", 1, ge(0), "-", "seed of the synthetic record"),
+              real("ground_frequency", 2.5, gt(0), "Hz", "Kanai-Tajimi ground frequency f_g"),
+              real("ground_damping", 0.6, gt(0), "-", "Kanai-Tajimi ground damping ratio"),
           },
       .discriminator = "type",
       .variants = {
@@ -307,6 +372,29 @@ const Section& scene_schema() {
           {.value = "table",
            .doc = "linear interpolation in the rows of file, zero outside them",
            .keys = {{.key = "file"}, {.key = "quantity"}, {.key = "direction"}}},
+          {.value = "record",
+           .doc = "base acceleration from an accelerogram file: read, processed, scaled to "
+                  "pga_g, delayed by t0; refused when the processed final velocity exceeds "
+                  "1 % of the PGV unless allow_drift",
+           .keys = {{.key = "file"},
+                    {.key = "format"},
+                    {.key = "component"},
+                    {.key = "unit"},
+                    {.key = "processing"},
+                    {.key = "allow_drift"},
+                    {.key = "pga_g"},
+                    {.key = "t0"},
+                    {.key = "direction"}}},
+          {.value = "synthetic",
+           .doc = "the project's seeded Kanai-Tajimi acceleration (seismic/synth.h, `embank "
+                  "record synth`) of `duration`, scaled to pga_g, delayed by t0",
+           .keys = {{.key = "pga_g", .required = true, .range = gt(0)},
+                    {.key = "duration", .required = true, .range = gt(0)},
+                    {.key = "seed"},
+                    {.key = "ground_frequency"},
+                    {.key = "ground_damping"},
+                    {.key = "t0"},
+                    {.key = "direction"}}},
       }};
   static const Section kWall{
       .doc =
@@ -444,6 +532,7 @@ const Section& scene_schema() {
           schema::table("time", kTime, "time stepping"),
           schema::table("damping", kDamping, "Rayleigh damping"),
           schema::table("geostatic", kGeostatic, "geostatic stage"),
+          tables("stages", kStage, 0, "stages of the run (geostatic, dynamic, settle)"),
           schema::table("output", kOutput, "results sampling"),
           table("contact", kContact, "DEM contact"),
           tables("materials", kMaterial, 1, "materials"),
@@ -482,6 +571,15 @@ json motion_to_json(const MotionSpec& m) {
       {"f_end", m.f_end},
       {"duration", m.duration},
       {"file", m.file.string()},
+      {"format", m.format},
+      {"component", m.component},
+      {"unit", m.unit.empty() ? std::string("file") : m.unit},
+      {"processing", m.processing},
+      {"allow_drift", m.allow_drift},
+      {"pga_g", m.pga_g},
+      {"seed", m.seed},
+      {"ground_frequency", m.ground_frequency},
+      {"ground_damping", m.ground_damping},
   };
   // Only the keys of the motion type: the others would be errors when read back.
   json out = {{"type", all.at("type")}};
@@ -517,6 +615,16 @@ MotionSpec motion_from_tree(const json& j) {
   get_if_present(j, "f_end", m.f_end);
   get_if_present(j, "duration", m.duration);
   if (j.contains("file")) m.file = j.at("file").get<std::string>();
+  get_if_present(j, "format", m.format);
+  get_if_present(j, "component", m.component);
+  get_if_present(j, "unit", m.unit);
+  if (m.unit == "file") m.unit.clear();
+  get_if_present(j, "processing", m.processing);
+  get_if_present(j, "allow_drift", m.allow_drift);
+  get_if_present(j, "pga_g", m.pga_g);
+  get_if_present(j, "seed", m.seed);
+  get_if_present(j, "ground_frequency", m.ground_frequency);
+  get_if_present(j, "ground_damping", m.ground_damping);
   return m;
 }
 
@@ -602,6 +710,53 @@ json geometry_to_json(const GeometrySpec& g) {
   j["left"] = side_to_json(g.left);
   j["right"] = side_to_json(g.right);
   return j;
+}
+
+/// "geostatic", "dynamic", "settle"; a type's second and later stages get "_2", "_3"...
+void name_stages(std::vector<StageSpec>& stages) {
+  std::array<int, 3> seen{};
+  for (StageSpec& st : stages) {
+    const int n = ++seen[static_cast<std::size_t>(st.type)];
+    std::ostringstream name;
+    name << name_of(st.type, kStageTypes);
+    if (n > 1) name << '_' << n;
+    st.name = name.str();
+  }
+}
+
+json stage_to_json(const StageSpec& st) {
+  json j = {{"type", name_of(st.type, kStageTypes)}};
+  switch (st.type) {
+    case StageType::kGeostatic:
+      j["local_damping"] = st.local_damping;
+      j["force_tolerance"] = st.force_tolerance;
+      j["kinetic_tolerance"] = st.kinetic_tolerance;
+      j["max_steps"] = st.max_steps;
+      break;
+    case StageType::kDynamic:
+      j["duration"] = st.duration;
+      break;
+    case StageType::kSettle:
+      j["duration"] = st.duration;
+      j["velocity_tolerance"] = st.velocity_tolerance;
+      break;
+  }
+  return j;
+}
+
+/// [[stages]] replaces the [geostatic] and time.duration sugar: not both.
+void check_stages(const Scene& s, const schema::Resolved& r, const std::string& source) {
+  if (s.stages.empty()) return;
+  if (s.geostatic.enabled) {
+    throw InputError(source, r.line_of("geostatic.enabled"), "geostatic.enabled",
+                     "must be false with [[stages]]: put a stage with type = \"geostatic\" "
+                     "(and its tolerances) in [[stages]] instead");
+  }
+  if (s.time.duration != 0.0) {
+    throw InputError(source, r.line_of("time.duration"), "time.duration",
+                     "must be 0 (or absent) with [[stages]]: each dynamic stage has its own "
+                     "duration");
+  }
 }
 
 Scene scene_from_tree(const json& t) {
@@ -695,6 +850,17 @@ Scene scene_from_tree(const json& t) {
     spec.position = {m.at("x").get<double>(), m.at("y").get<double>()};
   }
   s.geometry = geometry_from_tree(t.at("geometry"));
+  for (const json& st : t.at("stages")) {
+    StageSpec& spec = s.stages.emplace_back();
+    spec.type = value_of(st.at("type").get<std::string>(), kStageTypes);
+    get_if_present(st, "local_damping", spec.local_damping);
+    get_if_present(st, "force_tolerance", spec.force_tolerance);
+    get_if_present(st, "kinetic_tolerance", spec.kinetic_tolerance);
+    get_if_present(st, "max_steps", spec.max_steps);
+    get_if_present(st, "duration", spec.duration);
+    get_if_present(st, "velocity_tolerance", spec.velocity_tolerance);
+  }
+  name_stages(s.stages);
   return s;
 }
 
@@ -1021,6 +1187,26 @@ constexpr const char* kMarkdownIntro =
 
 }  // namespace
 
+std::vector<StageSpec> Scene::run_stages() const {
+  if (!stages.empty()) return stages;
+  std::vector<StageSpec> out;
+  if (geostatic.enabled) {
+    StageSpec g;
+    g.type = StageType::kGeostatic;
+    g.local_damping = geostatic.local_damping;
+    g.force_tolerance = geostatic.force_tolerance;
+    g.kinetic_tolerance = geostatic.kinetic_tolerance;
+    g.max_steps = geostatic.max_steps;
+    out.push_back(g);
+  }
+  StageSpec d;
+  d.type = StageType::kDynamic;
+  d.duration = time.duration;
+  out.push_back(d);
+  name_stages(out);
+  return out;
+}
+
 int Scene::material_index(const std::string& name) const {
   for (std::size_t i = 0; i < materials.size(); ++i) {
     if (materials[i].name == name) return static_cast<int>(i);
@@ -1051,11 +1237,20 @@ Scene parse_scene(const std::string& text, const std::string& source_name,
   scene.source = source_name;
   const auto load_motion = [&](MotionSpec& m, const std::string& path) {
     normalise(m.direction);
-    if (m.type != MotionType::kTable) return;
+    if (m.type != MotionType::kTable && m.type != MotionType::kRecord) return;
     const std::string key = path + ".file";
     std::error_code ec;
     fs::path file = m.file.is_relative() ? base_dir / m.file : m.file;
     m.file = fs::absolute(file, ec).lexically_normal();
+    if (m.type == MotionType::kRecord) {
+      // Read and processed by the seismic readers when the walls are built; here only
+      // its existence, so that a missing file fails with the scene's line.
+      if (!fs::is_regular_file(m.file, ec)) {
+        throw InputError(source_name, resolved.line_of(key), key,
+                         "record file not found: " + m.file.string());
+      }
+      return;
+    }
     m.table = read_motion_table(m.file, source_name, resolved.line_of(key), key);
   };
   for (std::size_t i = 0; i < scene.walls.size(); ++i) {
@@ -1075,6 +1270,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name,
   check_reference_wall(scene, resolved, source_name);
   check_dilatancy(scene, resolved, source_name);
   check_geometry(scene, resolved, source_name);
+  check_stages(scene, resolved, source_name);
   return scene;
 }
 
@@ -1099,6 +1295,7 @@ void validate_scene(const Scene& scene) {
   check_reference_wall(scene, resolved, source);
   check_dilatancy(scene, resolved, source);
   check_geometry(scene, resolved, source);
+  check_stages(scene, resolved, source);
 }
 
 nlohmann::json scene_to_json(const Scene& s) {
@@ -1167,6 +1364,8 @@ nlohmann::json scene_to_json(const Scene& s) {
     j["monitors"].push_back({{"name", m.name}, {"x", m.position[0]}, {"y", m.position[1]}});
   }
   j["geometry"] = geometry_to_json(s.geometry);
+  j["stages"] = json::array();
+  for (const StageSpec& st : s.stages) j["stages"].push_back(stage_to_json(st));
   return j;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace embank::solver {
 
@@ -24,7 +25,9 @@ double motion_value(const MotionSpec& m, double t) {
       const double phase = m.frequency * tau + (m.f_end - m.frequency) * tau * tau / (2.0 * m.duration);
       return m.amplitude * std::sin(2.0 * kPi * phase);
     }
-    case MotionType::kTable: {
+    case MotionType::kTable:
+    case MotionType::kRecord:     // resolved into table rows (seismic/base_motion.h)
+    case MotionType::kSynthetic: {
       const auto& tb = m.table;
       if (tb.empty() || t < tb.front().first || t > tb.back().first) return 0.0;
       auto it = std::upper_bound(tb.begin(), tb.end(), t,
@@ -40,6 +43,10 @@ double motion_value(const MotionSpec& m, double t) {
 }
 
 WallDriver::WallDriver(const MotionSpec& m) : spec_(m), dir_(m.direction[0], m.direction[1]) {
+  if ((m.type == MotionType::kRecord || m.type == MotionType::kSynthetic) && m.table.empty()) {
+    throw std::logic_error("WallDriver: a record or synthetic motion must be resolved first "
+                           "(seismic::resolve_motion)");
+  }
   const double n = dir_.norm();
   if (n > 0.0) dir_ /= n;
 }
@@ -61,6 +68,12 @@ void WallDriver::reset(double dt) {
     d_ = motion_value(spec_, 0.0);
     v_ = (d_ - motion_value(spec_, -dt)) / dt;
   }
+}
+
+void WallDriver::hold() {
+  v_ = a_ = 0.0;
+  path_v_.setZero();
+  path_a_.setZero();
 }
 
 void WallDriver::advance(double t_n, double dt) {

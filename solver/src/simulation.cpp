@@ -10,6 +10,7 @@
 #include "embank/core/error.h"
 #include "embank/geometry/lattice.h"
 #include "embank/geometry/particle_lattice.h"
+#include "embank/seismic/base_motion.h"
 
 namespace embank::solver {
 namespace {
@@ -101,12 +102,22 @@ Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& latt
                          " m wide, got " + std::to_string(periodic_.length) + " m");
   }
   gravity_ = Vec2(scene_.physics.gravity[0], scene_.physics.gravity[1]);
+  local_alpha_ = scene_.geostatic.local_damping;
   build_particles(lattice);
   build_materials();
   const double n0 = geometry::interior_number_density(scene_.lattice.type, scene_.lattice.l0, re);
   op_ = std::make_unique<MpsElasticOperator>(ps_, elastic_, re, n0, periodic_,
                                              OperatorForm::kCorrected, scene_.lattice.n0);
 
+  // Record and synthetic motions become acceleration rows (seismic/base_motion.h).
+  for (std::size_t k = 0; k < scene_.walls.size(); ++k) {
+    MotionSpec& m = scene_.walls[k].motion;
+    if (!seismic::needs_resolution(m) || !m.table.empty()) continue;
+    const bool section_base = scene_.geometry.source != GeometrySource::kRectangles &&
+                              scene_.walls[k].name == "base";
+    seismic::resolve_motion(m, scene_.source.string(),
+                            section_base ? "geometry.base.motion" : "walls[" + std::to_string(k) + "].motion");
+  }
   for (const auto& w : scene_.walls) walls_.emplace_back(w.motion);
   // Damping reference: the named wall, else the only moving wall.
   if (!scene_.damping.reference_wall.empty()) {
@@ -233,12 +244,15 @@ void Simulation::choose_time_step() {
   }
 }
 
-void Simulation::begin_stage(const std::string& name) {
+void Simulation::begin_stage(const std::string& name, bool continue_clock) {
   stage_ = name;
-  time_ = 0.0;
+  if (!continue_clock) {
+    time_ = 0.0;
+    hold_walls_ = false;
+    for (auto& w : walls_) w.reset(dt_.dt);
+  }
   steps_ = 0;
   work_walls_ = loss_rayleigh_ = loss_local_ = 0.0;
-  for (auto& w : walls_) w.reset(dt_.dt);
   for (std::size_t i : wall_particles_) {
     const auto& w = walls_[static_cast<std::size_t>(ps_.wall[i])];
     ps_.x[i] = ps_.x0[i] + w.displacement();
@@ -268,7 +282,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
   const double dt = dt_.dt;
   const double beta = geostatic ? 0.0 : beta_;
   const double alpha = geostatic ? 0.0 : alpha_;
-  const double alpha_local = scene_.geostatic.local_damping;
+  const double alpha_local = local_alpha_;
 
   // Energies at t_n need positions before the update.
   double strain_n = 0.0, work_gravity_n = 0.0;
@@ -290,7 +304,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
   wall_v_old.resize(walls_.size());
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     wall_v_old[w] = walls_[w].velocity();
-    if (!geostatic) walls_[w].advance(time_, dt);
+    if (!geostatic && !hold_walls_) walls_[w].advance(time_, dt);
   }
   if (reference_wall_ >= 0) {
     ref_v_new = walls_[static_cast<std::size_t>(reference_wall_)].velocity();
@@ -495,63 +509,91 @@ double Simulation::gravity_work() const {
   return deterministic_sum(wg);
 }
 
-GeostaticResult Simulation::run_geostatic(Observer* obs) {
-  GeostaticResult r;
-  begin_stage("geostatic");
-  if (!scene_.geostatic.enabled) return r;
-  double mean_weight = 0.0;
-  for (std::size_t i = 0; i < ps_.size(); ++i)
-    if (ps_.is_soil(i)) mean_weight += ps_.mass[i] * gravity_.norm();
-  mean_weight /= static_cast<double>(std::max<std::size_t>(soil_count_, 1));
-  if (mean_weight <= 0.0) mean_weight = 1.0;
-  constexpr int kCheckEvery = 25;
-  while (r.steps < scene_.geostatic.max_steps) {
-    const bool check = (r.steps + 1) % kCheckEvery == 0;
-    step(true, check);
-    ++r.steps;
-    if (obs && r.steps % 500 == 0) obs->on_progress(*this, 0.0);
-    if (check) {
-      const EnergyState e = energy();
-      r.force_ratio = max_unbalanced_ / mean_weight;
-      r.kinetic_ratio = e.kinetic / std::max(std::abs(e.work_gravity), 1e-300);
-      if (r.force_ratio < scene_.geostatic.force_tolerance &&
-          r.kinetic_ratio < scene_.geostatic.kinetic_tolerance) {
-        r.converged = true;
-        break;
+StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
+  StageResult r;
+  r.name = stage.name;
+  r.type = stage.type;
+  if (stage.type == StageType::kGeostatic) {
+    begin_stage(stage.name);
+    local_alpha_ = stage.local_damping;
+    double mean_weight = 0.0;
+    for (std::size_t i = 0; i < ps_.size(); ++i)
+      if (ps_.is_soil(i)) mean_weight += ps_.mass[i] * gravity_.norm();
+    mean_weight /= static_cast<double>(std::max<std::size_t>(soil_count_, 1));
+    if (mean_weight <= 0.0) mean_weight = 1.0;
+    constexpr int kCheckEvery = 25;
+    r.converged = false;
+    while (r.steps < stage.max_steps) {
+      const bool check = (r.steps + 1) % kCheckEvery == 0;
+      step(true, check);
+      ++r.steps;
+      if (obs && r.steps % 500 == 0) obs->on_progress(*this, 0.0);
+      if (check) {
+        const EnergyState e = energy();
+        r.force_ratio = max_unbalanced_ / mean_weight;
+        r.kinetic_ratio = e.kinetic / std::max(std::abs(e.work_gravity), 1e-300);
+        if (r.force_ratio < stage.force_tolerance && r.kinetic_ratio < stage.kinetic_tolerance) {
+          r.converged = true;
+          break;
+        }
       }
     }
-  }
-  if (obs) obs->on_snapshot(*this);
-  // Keep positions, rotations, bonds and stresses; restart motion and displacements.
-  for (std::size_t i = 0; i < ps_.size(); ++i) {
-    ps_.x_ref[i] = ps_.x[i];
-    if (ps_.is_soil(i)) {
-      ps_.v[i].setZero();
-      ps_.omega[i] = 0.0;
+    if (obs) obs->on_snapshot(*this);
+    // Keep positions, rotations, bonds and stresses; restart motion and displacements.
+    for (std::size_t i = 0; i < ps_.size(); ++i) {
+      ps_.x_ref[i] = ps_.x[i];
+      if (ps_.is_soil(i)) {
+        ps_.v[i].setZero();
+        ps_.omega[i] = 0.0;
+      }
     }
+    base_d_ref_ = reference_wall_ >= 0 ? walls_[static_cast<std::size_t>(reference_wall_)].displacement()
+                                       : Vec2(Vec2::Zero());
+    return r;
   }
-  return r;
-}
 
-void Simulation::run_dynamic(Observer* obs) {
-  begin_stage("dynamic");
-  const double t_end = scene_.time.duration;
+  const bool settle = stage.type == StageType::kSettle;
+  const bool first = !clock_started_;
+  begin_stage(stage.name, !first);
+  clock_started_ = true;
+  if (settle) {
+    hold_walls_ = true;
+    for (auto& w : walls_) w.hold();
+    for (std::size_t i : wall_particles_) ps_.v[i].setZero();
+  } else {
+    hold_walls_ = false;
+  }
+  r.t_start = time_;
+  const double t_end = time_ + stage.duration;
   const double dt = dt_.dt;
-  const auto n_steps = static_cast<std::int64_t>(std::ceil(t_end / dt - 1e-9));
+  const auto n_steps = static_cast<std::int64_t>(std::ceil(stage.duration / dt - 1e-9));
   const double h_int = scene_.output.history_interval;
   const double s_int = scene_.output.snapshot_interval;
-  double next_history = 0.0, next_snapshot = s_int > 0.0 ? s_int : t_end * 2.0 + 1.0;
-  if (obs) {
+  const double big = std::numeric_limits<double>::max();
+  const auto next_multiple = [&](double interval) {
+    return interval > 0.0 ? (std::floor(time_ / interval + 1e-9) + 1.0) * interval : big;
+  };
+  double next_history = next_multiple(h_int), next_snapshot = next_multiple(s_int);
+  if (obs && first) {
     obs->on_history(*this);
     obs->on_snapshot(*this);
   }
-  next_history = h_int;
+  constexpr int kSettleCheck = 25;
   for (std::int64_t k = 0; k < n_steps; ++k) {
     const double t_next = time_ + dt;
-    const bool last = k + 1 == n_steps;
-    const bool history = last || h_int <= 0.0 || t_next >= next_history - 1e-12 * dt;
-    step(false, history);
-    if (obs && history) {
+    bool last = k + 1 == n_steps;
+    const bool check = settle && (k + 1) % kSettleCheck == 0;
+    const bool history_due = h_int <= 0.0 || t_next >= next_history - 1e-12 * dt;
+    step(false, last || history_due || check);
+    ++r.steps;
+    if (check) {
+      double vmax = 0.0;
+      for (std::size_t i = 0; i < ps_.size(); ++i)
+        if (ps_.is_soil(i)) vmax = std::max(vmax, ps_.v[i].norm());
+      r.max_speed = vmax;
+      if (vmax < stage.velocity_tolerance) last = true;
+    }
+    if (obs && (last || history_due)) {
       obs->on_history(*this);
       while (next_history <= time_ + 1e-12 * dt) next_history += h_int > 0.0 ? h_int : dt;
     }
@@ -560,14 +602,69 @@ void Simulation::run_dynamic(Observer* obs) {
       while (next_snapshot <= time_ + 1e-12 * dt) next_snapshot += s_int;
     }
     if (obs && (k % 256 == 255)) obs->on_progress(*this, t_end);
+    if (last) break;
   }
-  if (obs && n_steps > 0) obs->on_snapshot(*this);
+  if (settle) {
+    double vmax = 0.0;
+    for (std::size_t i = 0; i < ps_.size(); ++i)
+      if (ps_.is_soil(i)) vmax = std::max(vmax, ps_.v[i].norm());
+    r.max_speed = vmax;
+    r.converged = vmax < stage.velocity_tolerance;
+  }
+  r.t_end = time_;
+  if (obs && (r.steps > 0 || !first)) obs->on_snapshot(*this);
+  return r;
+}
+
+std::vector<StageResult> Simulation::run_stages(Observer* obs) {
+  std::vector<StageResult> out;
+  for (const StageSpec& st : scene_.run_stages()) out.push_back(run_stage(st, obs));
+  return out;
+}
+
+GeostaticResult Simulation::run_geostatic(Observer* obs) {
+  GeostaticResult g;
+  if (!scene_.geostatic.enabled) {
+    begin_stage("geostatic");
+    return g;
+  }
+  StageSpec st;
+  st.type = StageType::kGeostatic;
+  st.name = "geostatic";
+  st.local_damping = scene_.geostatic.local_damping;
+  st.force_tolerance = scene_.geostatic.force_tolerance;
+  st.kinetic_tolerance = scene_.geostatic.kinetic_tolerance;
+  st.max_steps = scene_.geostatic.max_steps;
+  const StageResult r = run_stage(st, obs);
+  g.steps = r.steps;
+  g.converged = r.converged;
+  g.force_ratio = r.force_ratio;
+  g.kinetic_ratio = r.kinetic_ratio;
+  return g;
+}
+
+void Simulation::run_dynamic(Observer* obs) {
+  StageSpec st;
+  st.type = StageType::kDynamic;
+  st.name = "dynamic";
+  st.duration = scene_.time.duration;
+  clock_started_ = false;
+  run_stage(st, obs);
 }
 
 // Monitor values refer to t_n = time() - dt, the centre of the last step, like the energies.
 Vec2 Simulation::monitor_displacement(std::size_t k) const {
   const std::size_t i = monitors_[k].particle;
-  return ps_.x[i] - (steps_ > 0 ? Vec2(dt_.dt * ps_.v[i]) : Vec2(Vec2::Zero())) - ps_.x_ref[i];
+  return ps_.x[i] - (steps_ > 0 ? Vec2(dt_.dt * ps_.v[i]) : Vec2(Vec2::Zero())) - ps_.x_ref[i] -
+         base_displacement();
+}
+Vec2 Simulation::base_displacement() const {
+  if (reference_wall_ < 0) return Vec2::Zero();
+  const WallDriver& w = walls_[static_cast<std::size_t>(reference_wall_)];
+  return w.displacement() - (steps_ > 0 ? Vec2(dt_.dt * w.velocity()) : Vec2(Vec2::Zero())) - base_d_ref_;
+}
+Vec2 Simulation::base_velocity() const {
+  return reference_wall_ >= 0 ? walls_[static_cast<std::size_t>(reference_wall_)].velocity() : Vec2(Vec2::Zero());
 }
 Vec2 Simulation::monitor_velocity(std::size_t k) const {
   return ps_.v[monitors_[k].particle] - 0.5 * dt_.dt * monitor_acc_[k];
@@ -581,10 +678,14 @@ void Simulation::snapshot_fields(SnapshotFields& out) const {
   out.displacement.resize(2 * n);
   out.velocity.resize(2 * n);
   out.rotation.resize(n);
+  // Displacements relative to the damping reference wall (the base) at this instant.
+  const Vec2 base_d = reference_wall_ >= 0
+                          ? Vec2(walls_[static_cast<std::size_t>(reference_wall_)].displacement() - base_d_ref_)
+                          : Vec2(Vec2::Zero());
   for (std::size_t i = 0; i < n; ++i) {
     out.position[2 * i] = ps_.x[i].x();
     out.position[2 * i + 1] = ps_.x[i].y();
-    const Vec2 d = ps_.x[i] - ps_.x_ref[i];
+    const Vec2 d = ps_.x[i] - ps_.x_ref[i] - base_d;
     out.displacement[2 * i] = d.x();
     out.displacement[2 * i + 1] = d.y();
     out.velocity[2 * i] = ps_.v[i].x();

@@ -5,6 +5,7 @@
 // typed result. Solver, geometry and apps read a Scene; only core parses TOML.
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -75,7 +76,7 @@ struct BodySpec {
   double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  ///< [m]
 };
 
-enum class MotionType { kFixed, kRicker, kSine, kSweep, kTable };
+enum class MotionType { kFixed, kRicker, kSine, kSweep, kTable, kRecord, kSynthetic };
 enum class MotionQuantity { kAcceleration, kVelocity, kDisplacement };
 
 /// Prescribed rigid translation of a wall along `direction` (normalised on load).
@@ -84,6 +85,14 @@ enum class MotionQuantity { kAcceleration, kVelocity, kDisplacement };
 ///  sine:   A sin(2 pi f (t - t0)) for t0 <= t < t0 + duration (duration 0: forever).
 ///  sweep:  A sin(2 pi (f (t-t0) + (f_end - f) (t-t0)^2 / (2 duration))), t0 <= t < t0+duration.
 ///  table:  linear interpolation in (time, value) rows of `file`, zero outside.
+///  record: an accelerogram `file` read by the seismic/ readers (`format`, `component`,
+///          `unit`), processed by the `processing` pipeline (seismic/processing.h grammar),
+///          scaled to `pga_g` (0: as recorded), delayed by t0; acceleration only. Refused
+///          when the processed final velocity exceeds 1 % of its PGV unless allow_drift.
+///  synthetic: the project's seeded Kanai-Tajimi record (seismic/synth.h) of `duration`,
+///          `pga_g`, `seed`, `ground_frequency`, `ground_damping`; acceleration only.
+/// record and synthetic are turned into acceleration rows in `table` by
+/// seismic::resolve_motion (the solver does it when it builds its walls).
 /// The value is the `quantity` (m/s2, m/s or m).
 struct MotionSpec {
   MotionType type = MotionType::kFixed;
@@ -94,8 +103,20 @@ struct MotionSpec {
   double t0 = 0.0;         ///< [s] delay
   double f_end = 0.0;      ///< [Hz] sweep end frequency
   double duration = 0.0;   ///< [s]
-  std::filesystem::path file;                      ///< table file (absolute after load)
+  std::filesystem::path file;                      ///< table or record file (absolute after load)
   std::vector<std::pair<double, double>> table;    ///< (t [s], value) rows, t increasing
+  // record:
+  std::string format = "auto";      ///< reader: "auto" (sniffed) or a seismic/io.h format name
+  std::string component;            ///< component / channel / column ("" : the file's own)
+  std::string unit;                 ///< "" : the file's unit; else "g", "gal", "m/s2"
+  std::string processing = "baseline:1 taper:0.05 bandpass:0.1:25";  ///< pipeline steps
+  bool allow_drift = false;         ///< accept a final velocity above 1 % of the PGV
+  // record and synthetic:
+  double pga_g = 0.0;               ///< target PGA [g]; record: 0 = as recorded
+  // synthetic:
+  std::int64_t seed = 1;
+  double ground_frequency = 2.5;    ///< Kanai-Tajimi f_g [Hz]
+  double ground_damping = 0.6;      ///< Kanai-Tajimi zeta_g
 };
 
 /// A rectangle filled with wall particles (same lattice as the soil) that move rigidly.
@@ -212,8 +233,32 @@ struct GeostaticSpec {
   int max_steps = 200000;
 };
 
+/// One stage of a run ([[stages]]). Without [[stages]] a scene runs the stages its
+/// [geostatic] (when enabled) and [time] tables describe: Scene::run_stages().
+///  geostatic: gravity with local damping until both tolerances are met (or max_steps);
+///             then velocities are zeroed and displacements re-referenced.
+///  dynamic:   the walls' motions (the base record) for `duration`, Rayleigh damping.
+///  settle:    no input: the walls hold their positions; runs until the fastest soil
+///             particle moves slower than velocity_tolerance relative to the damping
+///             reference wall (checked every 25 steps) or for `duration` at most.
+enum class StageType { kGeostatic, kDynamic, kSettle };
+
+struct StageSpec {
+  StageType type = StageType::kDynamic;
+  std::string name;                  ///< "geostatic", "dynamic", "settle" (+ "_2"... when repeated)
+  // geostatic:
+  double local_damping = 0.8;
+  double force_tolerance = 1e-5;
+  double kinetic_tolerance = 1e-10;
+  int max_steps = 200000;
+  // dynamic (length) and settle (time limit):
+  double duration = 0.0;             ///< [s]
+  // settle:
+  double velocity_tolerance = 1e-3;  ///< [m/s]
+};
+
 struct TimeSpec {
-  double duration = 0.0;        ///< [s] dynamic stage length, >= 0
+  double duration = 0.0;        ///< [s] dynamic stage length without [[stages]], >= 0
   std::optional<double> dt;     ///< [s] fixed step; nullopt = automatic
   double courant = 0.2;         ///< C in dt = C l0 / c_P, in (0, 1]
 };
@@ -241,6 +286,11 @@ struct Scene {
   std::vector<WallSpec> walls;
   std::vector<MonitorSpec> monitors;
   GeometrySpec geometry;
+  std::vector<StageSpec> stages;  ///< [[stages]] as written (names filled); may be empty
+
+  /// The stages a run goes through: `stages`, or without them [geostatic] (when enabled)
+  /// then a dynamic stage of time.duration.
+  std::vector<StageSpec> run_stages() const;
 
   /// Index of a material by name, or -1.
   int material_index(const std::string& name) const;

@@ -35,6 +35,8 @@ class WallDriver {
   /// Back to the state before t = 0 for steps of dt: the velocity at -dt/2 and the
   /// displacement at 0 that the motion prescribes (both 0 for an acceleration input).
   void reset(double dt);
+  /// Stops where it is: velocity and acceleration zero, displacement kept.
+  void hold();
 
  private:
   MotionSpec spec_;

@@ -69,6 +69,17 @@ struct GeostaticResult {
   double kinetic_ratio = 0.0;  ///< kinetic energy / |work of gravity| at the end
 };
 
+/// What a stage did (Simulation::run_stage).
+struct StageResult {
+  std::string name;
+  StageType type = StageType::kDynamic;
+  std::int64_t steps = 0;
+  double t_start = 0.0, t_end = 0.0;  ///< [s] stage clock (geostatic: both 0)
+  bool converged = true;   ///< geostatic: tolerances met; settle: motion died out
+  double force_ratio = 0.0, kinetic_ratio = 0.0;  ///< geostatic, at the end
+  double max_speed = 0.0;  ///< settle: fastest soil particle relative to the base at the end [m/s]
+};
+
 class Simulation;
 
 /// Hooks of the time loop; the default implementations do nothing.
@@ -102,14 +113,29 @@ class Simulation {
   /// The same with the particles given (e.g. built from an embankment section).
   Simulation(const Scene& scene, const geometry::ParticleLattice& lattice);
 
-  /// Gravity with local damping until the scene's tolerances are met (or max_steps);
-  /// then velocities are zeroed and displacements re-referenced to the current positions.
+  /// One stage (scene.h StageSpec). geostatic: gravity with local damping until the
+  /// stage's tolerances are met (or max_steps), then velocities are zeroed and
+  /// displacements re-referenced to the current positions. dynamic: the walls' motions for
+  /// the stage's duration (the clock starts at 0 at the first dynamic stage, later ones
+  /// continue it). settle: the walls hold still and the clock runs on until the fastest
+  /// soil particle is slower than velocity_tolerance relative to the damping reference
+  /// wall, or for duration. The observer gets histories (dynamic, settle) and a snapshot
+  /// at the start (first dynamic stage only) and at the end of every stage. Throws
+  /// RunError on instability.
+  StageResult run_stage(const StageSpec& stage, Observer* obs);
+  /// Every stage of scene.run_stages(), in order.
+  std::vector<StageResult> run_stages(Observer* obs);
+
+  /// The [geostatic] table's stage (run_stage with its tolerances); nothing when not enabled.
   GeostaticResult run_geostatic(Observer* obs);
-  /// The dynamic stage of scene.time.duration. Throws RunError on instability.
+  /// A dynamic stage of scene.time.duration.
   void run_dynamic(Observer* obs);
 
   /// One step of the given stage (exposed for tests and verification drivers).
   void step(bool geostatic, bool record_energy);
+  /// Walls stop where they are (velocity and acceleration zero) until the next
+  /// begin_stage without continue_clock; settle stages use it.
+  void hold_walls(bool hold) { hold_walls_ = hold; }
 
   // State.
   const Scene& scene() const { return scene_; }
@@ -138,21 +164,28 @@ class Simulation {
   /// The contact model, or nullptr when the scene runs none.
   const ContactModel* contact() const { return contact_.get(); }
 
-  /// Monitor k at history_time(): displacement (relative to x_ref), centred velocity and
-  /// the acceleration (v(n+1/2) - v(n-1/2)) / dt.
+  /// Monitor k at history_time(): displacement relative to the damping reference wall (the
+  /// base; x - x_ref minus the base's displacement since the stage that set x_ref), centred
+  /// velocity and the acceleration (v(n+1/2) - v(n-1/2)) / dt (both absolute).
   Vec2 monitor_displacement(std::size_t k) const;
   Vec2 monitor_velocity(std::size_t k) const;
   Vec2 monitor_acceleration(std::size_t k) const;
   /// Acceleration of the damping reference wall in the last step (zero if none).
   Vec2 base_acceleration() const;
+  /// Displacement of the damping reference wall at history_time() since the last geostatic
+  /// stage (or the start), and its velocity in the last step (zero if none).
+  Vec2 base_displacement() const;
+  Vec2 base_velocity() const;
 
   void snapshot_fields(SnapshotFields& out) const;
 
   /// Replaces wall k's motion by a displacement path given in code (d(0) = 0).
   void set_wall_path(std::size_t k, std::function<Vec2(double)> path);
 
-  /// Resets time, step count and energy bookkeeping for a new stage named `name`.
-  void begin_stage(const std::string& name);
+  /// Resets time, step count and energy bookkeeping for a new stage named `name`; the
+  /// walls go back to their motions' start. With `continue_clock` (settle, later dynamic
+  /// stages) time and the walls' state carry on.
+  void begin_stage(const std::string& name, bool continue_clock = false);
 
  private:
   void build_particles(const geometry::ParticleLattice& lattice);
@@ -202,6 +235,10 @@ class Simulation {
   } scratch_;
   // Geostatic convergence measures of the last step.
   double max_unbalanced_ = 0.0;
+  double local_alpha_ = 0.8;   ///< Cundall's alpha of the running geostatic stage
+  bool hold_walls_ = false;
+  bool clock_started_ = false; ///< a dynamic stage has run (later ones continue its clock)
+  Vec2 base_d_ref_ = Vec2::Zero();  ///< reference wall displacement when x_ref was set
 };
 
 }  // namespace embank::solver
