@@ -1,4 +1,5 @@
-add_library(embank_verify verify/verify_cases.cpp verify/verify_plastic.cpp verify/verify_driver.cpp)
+add_library(embank_verify verify/verify_cases.cpp verify/verify_plastic.cpp verify/verify_seismic.cpp
+  verify/verify_driver.cpp)
 target_include_directories(embank_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(embank_verify PUBLIC embank_solver embank_geometry nlohmann_json::nlohmann_json
   PRIVATE embank_warnings embank_tuning)
