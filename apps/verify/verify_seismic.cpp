@@ -5,6 +5,8 @@
 #include <complex>
 #include <numbers>
 
+#include "embank/geometry/lattice.h"
+#include "embank/geometry/particle_lattice.h"
 #include "embank/solver/simulation.h"
 #include "verify.h"
 #include "verify_column.h"
@@ -15,6 +17,8 @@ namespace {
 
 using solver::Simulation;
 constexpr double kPi = std::numbers::pi;
+
+double geometry_row_spacing(double l0) { return geometry::row_spacing(LatticeType::kHexagonal, l0); }
 
 // ---------------------------------------------------------------------------------------
 // column_record: the column of `column` (H = 10 m, Vs = 100 m/s, h = 0.05, laterally
@@ -79,6 +83,83 @@ std::vector<Row> run_column_record(bool quick) {
   return rows;
 }
 
+// ---------------------------------------------------------------------------------------
+// sliding_block: a block of bonded particles (2 m x 0.5 m, detached: no bonds to the base)
+// resting by contact on a horizontal rigid base, friction angle phi = atan(N) from
+// [contact]; the base gets a horizontal rectangular acceleration pulse A g for
+// 0 <= t < t_p. On a horizontal plane the normal force is m g throughout, so the yield
+// acceleration is N g = tan(phi) g (no geometric factor) and Newmark's (1965) closed form
+// (validation.md item 11) gives the block's final displacement relative to the base:
+// D = V^2 / (2 g N) (1 - N / A), V = A g t_p. A geostatic stage first settles the block
+// on its contacts. Measured: |ux| of a monitor at the block's centre (monitor
+// displacements are relative to the base) after the block has stopped.
+// The plane: on one lattice the block's bottom particles would sit in the hollows between
+// the base's top particles and could only slide by climbing out of them (a rough surface,
+// an extra 30 degrees of interlocking at contact distance l0: a first version moved by
+// whole hollows, 0.05 m of the 0.37 m). So the base's particles (rigid: their spacing
+// only shapes the surface) are respaced in x by 1/golden ratio = 0.618, incommensurate
+// with the block's, and lowered so that its top row lies l0 below the block's bottom row:
+// the bumps of the block's particles are then out of phase and cancel, a smooth plane.
+std::vector<Row> run_sliding_block(bool quick) {
+  std::vector<Row> rows;
+  const double g = 9.81, a_pulse = 0.6, n_yield = 0.2, t_pulse = 0.25;
+  const double v = a_pulse * g * t_pulse;
+  const double d_ref = v * v / (2.0 * g * n_yield) * (1.0 - n_yield / a_pulse);
+  const double t_stop = v / (n_yield * g);  // the block catches up with the base
+  const std::vector<double> spacings = quick ? std::vector<double>{0.2} : std::vector<double>{0.2, 0.1, 0.05};
+  for (double l0 : spacings) {
+    Scene s;
+    s.title = "sliding block";
+    s.lattice.l0 = l0;
+    s.lattice.type = LatticeType::kHexagonal;
+    const double dy = geometry_row_spacing(l0);
+    s.materials.push_back(material("rock", 1.0e8, 0.25, 2000.0));
+    s.domain = {-4.0, 6.0, -1.0, 2.0, false};
+    BodySpec block = rectangle_body("block", "rock", 0.0, 2.0, 0.0, 0.5);
+    block.detached = true;
+    s.bodies.push_back(block);
+    WallSpec base = rectangle_wall("base", "rock", -2.0 / 0.618, 4.0 / 0.618, -4.0 * dy, -0.5 * dy);
+    base.motion.type = MotionType::kTable;
+    base.motion.quantity = MotionQuantity::kAcceleration;
+    base.motion.direction = {1.0, 0.0};
+    base.motion.table = {{0.0, a_pulse * g}, {t_pulse, a_pulse * g}, {t_pulse + 1e-9, 0.0}, {100.0, 0.0}};
+    s.walls.push_back(base);
+    MonitorSpec mon;
+    mon.name = "block";
+    mon.position = {1.0, 0.25};
+    s.monitors.push_back(mon);
+    s.physics.gravity = {0.0, -g};
+    s.contact.mode = ContactMode::kOn;
+    s.contact.friction_angle = std::atan(n_yield) * 180.0 / kPi;
+    StageSpec geo;
+    geo.type = StageType::kGeostatic;
+    geo.name = "geostatic";
+    geo.force_tolerance = 1e-4;
+    geo.kinetic_tolerance = 1e-10;
+    geo.max_steps = 200000;
+    StageSpec dyn;
+    dyn.type = StageType::kDynamic;
+    dyn.name = "dynamic";
+    dyn.duration = t_stop + 0.5;
+    s.stages = {geo, dyn};
+    const auto t0 = std::chrono::steady_clock::now();
+    geometry::ParticleLattice lattice = geometry::rectangles_lattice(s);
+    const double squeeze = 2.0 / (1.0 + std::sqrt(5.0));
+    for (std::size_t i = 0; i < lattice.size(); ++i) {
+      if (lattice.kind[i] == 0) continue;
+      lattice.position[i][0] *= squeeze;
+      lattice.position[i][1] -= l0 - dy;
+    }
+    Simulation sim(s, lattice);
+    std::int64_t steps = 0;
+    for (const auto& st : s.stages) steps += sim.run_stage(st, nullptr).steps;
+    const double d = std::abs(sim.monitor_displacement(0).x());
+    rows.push_back(make_row("sliding_block", "displacement relative to the base vs Newmark [m] (rel)", l0,
+                            sim.particles().size(), steps, seconds_since(t0), d, d_ref, 0.05));
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::vector<Case> seismic_cases() {
@@ -87,6 +168,10 @@ std::vector<Case> seismic_cases() {
        "shear column H = 10 m, Vs = 100 m/s, h = 0.05 on a rigid base driven by the synthetic record "
        "(0.1 g, 10 s, seed 1) as a scene motion; DFT ratio surface/base (validation.md 3)",
        run_column_record},
+      {"sliding_block",
+       "bonded block on a horizontal rigid base by contact friction tan(phi) = 0.2, base pulse 0.6 g for "
+       "0.25 s, vs Newmark's closed form D = 0.3679 m (validation.md 11)",
+       run_sliding_block},
   };
 }
 

@@ -301,6 +301,9 @@ const Section& scene_schema() {
           real("x_max", kRequired, gt("x_min"), "m", "right edge"),
           real("y_min", kRequired, {}, "m", "bottom edge"),
           real("y_max", kRequired, gt("y_min"), "m", "top edge"),
+          boolean("detached", false,
+                  "no bonds to other bodies and walls: touches them by contact only (contact "
+                  "mode auto then turns contact on; \"off\" is an error)"),
       }};
   static const Section kMotion{
       .doc =
@@ -745,6 +748,17 @@ json stage_to_json(const StageSpec& st) {
 }
 
 /// [[stages]] replaces the [geostatic] and time.duration sugar: not both.
+void check_detached(const Scene& s, const schema::Resolved& r, const std::string& source) {
+  if (s.contact.mode != ContactMode::kOff) return;
+  for (std::size_t k = 0; k < s.bodies.size(); ++k) {
+    if (!s.bodies[k].detached) continue;
+    const std::string key = "bodies[" + std::to_string(k) + "].detached";
+    throw InputError(source, r.line_of(key), key,
+                     "a detached body touches the others by contact only: contact.mode must not "
+                     "be \"off\"");
+  }
+}
+
 void check_stages(const Scene& s, const schema::Resolved& r, const std::string& source) {
   if (s.stages.empty()) return;
   if (s.geostatic.enabled) {
@@ -833,6 +847,7 @@ Scene scene_from_tree(const json& t) {
     spec.x_max = b.at("x_max").get<double>();
     spec.y_min = b.at("y_min").get<double>();
     spec.y_max = b.at("y_max").get<double>();
+    spec.detached = b.at("detached").get<bool>();
   }
   for (const json& w : t.at("walls")) {
     WallSpec& spec = s.walls.emplace_back();
@@ -1271,6 +1286,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name,
   check_dilatancy(scene, resolved, source_name);
   check_geometry(scene, resolved, source_name);
   check_stages(scene, resolved, source_name);
+  check_detached(scene, resolved, source_name);
   return scene;
 }
 
@@ -1296,6 +1312,7 @@ void validate_scene(const Scene& scene) {
   check_dilatancy(scene, resolved, source);
   check_geometry(scene, resolved, source);
   check_stages(scene, resolved, source);
+  check_detached(scene, resolved, source);
 }
 
 nlohmann::json scene_to_json(const Scene& s) {
@@ -1350,8 +1367,9 @@ nlohmann::json scene_to_json(const Scene& s) {
                   {"distance_ratio", s.contact.distance_ratio}};
   j["bodies"] = json::array();
   for (const BodySpec& b : s.bodies) {
-    j["bodies"].push_back(
-        rectangle_to_json(b.name, b.material, b.x_min, b.x_max, b.y_min, b.y_max));
+    json body = rectangle_to_json(b.name, b.material, b.x_min, b.x_max, b.y_min, b.y_max);
+    body["detached"] = b.detached;
+    j["bodies"].push_back(std::move(body));
   }
   j["walls"] = json::array();
   for (const WallSpec& w : s.walls) {

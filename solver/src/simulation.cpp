@@ -106,8 +106,31 @@ Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& latt
   build_particles(lattice);
   build_materials();
   const double n0 = geometry::interior_number_density(scene_.lattice.type, scene_.lattice.l0, re);
+  // Detached bodies: the bond list is built with each such body moved out of reach (a
+  // rigid shift leaves its own bonds as they are), then the particles go back.
+  bool any_detached = false;
+  for (const auto& b : scene_.bodies) any_detached = any_detached || b.detached;
+  if (any_detached) {
+    const double shift_unit = (scene_.domain.y_max - scene_.domain.y_min) + 4.0 * re;
+    for (std::size_t i = 0; i < ps_.size(); ++i) {
+      const auto z = static_cast<std::size_t>(ps_.zone[i]);
+      if (ps_.is_soil(i) && z < scene_.bodies.size() && scene_.bodies[z].detached) {
+        ps_.x0[i].y() += static_cast<double>(z + 1) * shift_unit;
+      }
+    }
+  }
   op_ = std::make_unique<MpsElasticOperator>(ps_, elastic_, re, n0, periodic_,
                                              OperatorForm::kCorrected, scene_.lattice.n0);
+  if (any_detached) {
+    const double shift_unit = (scene_.domain.y_max - scene_.domain.y_min) + 4.0 * re;
+    for (std::size_t i = 0; i < ps_.size(); ++i) {
+      const auto z = static_cast<std::size_t>(ps_.zone[i]);
+      if (ps_.is_soil(i) && z < scene_.bodies.size() && scene_.bodies[z].detached) {
+        ps_.x0[i].y() -= static_cast<double>(z + 1) * shift_unit;
+        ps_.x0[i] = ps_.x[i];  // exactly the lattice position again
+      }
+    }
+  }
 
   // Record and synthetic motions become acceleration rows (seismic/base_motion.h).
   for (std::size_t k = 0; k < scene_.walls.size(); ++k) {
@@ -135,7 +158,7 @@ Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& latt
     beta_ = 2.0 * scene_.damping.ratio / (w1 + w2);
   }
   const bool contact_on = scene_.contact.mode == ContactMode::kOn ||
-                          (scene_.contact.mode == ContactMode::kAuto && cutting_enabled_);
+                          (scene_.contact.mode == ContactMode::kAuto && (cutting_enabled_ || any_detached));
   if (contact_on) {
     std::vector<double> youngs;
     for (const auto& m : scene_.materials) youngs.push_back(m.youngs_modulus);

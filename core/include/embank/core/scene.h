@@ -74,6 +74,9 @@ struct BodySpec {
   std::string name;
   std::string material;  ///< name of a MaterialSpec
   double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  ///< [m]
+  /// No bonds to the particles of other bodies and walls: it touches them by contact only
+  /// (a block resting on a base, a pre-existing crack). Turns contact on (mode auto).
+  bool detached = false;
 };
 
 enum class MotionType { kFixed, kRicker, kSine, kSweep, kTable, kRecord, kSynthetic };
