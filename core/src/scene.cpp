@@ -1198,7 +1198,21 @@ constexpr const char* kMarkdownIntro =
     "\n"
     "A motion `table` file holds two numeric columns, time [s] and value (in the unit of\n"
     "`quantity`), separated by whitespace or a comma. Blank lines and lines starting with\n"
-    "`#` are skipped; times must increase strictly and there must be at least 2 rows.\n";
+    "`#` are skipped; times must increase strictly and there must be at least 2 rows.\n"
+    "\n"
+    "A motion `record` names an accelerogram read by the readers of `embank record`\n"
+    "(docs/seismic-records.md); the file must exist when the scene is read. It is processed\n"
+    "(`processing`, the step grammar of `embank record process`), scaled to `pga_g` and\n"
+    "integrated when the walls are built; a processed record whose final velocity exceeds 1 %\n"
+    "of its PGV is refused (exit code 2, naming the file and both numbers) unless\n"
+    "`allow_drift = true`. A motion `synthetic` is the seeded Kanai-Tajimi record of `embank\n"
+    "record synth`. Both prescribe the acceleration.\n"
+    "\n"
+    "Stages: without `[[stages]]` a run is the `[geostatic]` stage (when `enabled`) then a\n"
+    "dynamic stage of `time.duration` (the older form, kept as shorthand: the two tables are\n"
+    "exactly a geostatic and a dynamic stage). With `[[stages]]`, `geostatic.enabled` must be\n"
+    "false and `time.duration` 0; `time.dt` and `time.courant` set the step of every stage.\n"
+    "A `detached` body needs contact (`contact.mode` not `off`).\n";
 
 }  // namespace
 
