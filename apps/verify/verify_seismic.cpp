@@ -84,6 +84,88 @@ std::vector<Row> run_column_record(bool quick) {
 }
 
 // ---------------------------------------------------------------------------------------
+// column_elastic_base: the same column on a compliant base (a Lysmer-Kuhlemeyer dashpot to
+// a half-space of rho_r = 2000 kg/m3, V_r = 300 m/s: impedance ratio alpha = rho Vs /
+// (rho_r V_r) = 1/3), the synthetic record entered as the outcrop motion (twice the
+// incident wave, Joyner and Chen 1975). Reference (validation.md item 3): surface / outcrop
+// = |1 / (cos k*H + i alpha* sin k*H)|, k* = omega / Vs*, Vs* = Vs (1 + i h), alpha* =
+// rho Vs* / (rho_r V_r); its first two peaks located numerically on the same grid. The
+// estimator is that of column_record with the outcrop acceleration (the input) in place of
+// the base's.
+std::vector<Row> run_column_elastic_base(bool quick) {
+  std::vector<Row> rows;
+  const double h = 0.05, rho_r = 2000.0, vr = 300.0;
+  const double record_s = 10.0, decay_s = 6.0;
+  ColumnSetup c0;
+  const std::complex<double> vs_star = c0.vs * std::complex<double>(1.0, h);
+  const std::complex<double> alpha = c0.density * vs_star / (rho_r * vr);
+  const auto analytic = [&](double f) {
+    const std::complex<double> kh = 2.0 * kPi * f * c0.height / vs_star;
+    return 1.0 / std::abs(std::cos(kh) + std::complex<double>(0.0, 1.0) * alpha * std::sin(kh));
+  };
+  const auto analytic_peak = [&](double lo, double hi) {
+    double fb = lo, ab = 0.0;
+    for (double f = lo; f <= hi; f += 1e-4) {
+      const double a = analytic(f);
+      if (a > ab) {
+        ab = a;
+        fb = f;
+      }
+    }
+    return std::pair{fb, ab};
+  };
+  const auto [f1_ref, a1_ref] = analytic_peak(1.5, 4.0);
+  const auto [f2_ref, a2_ref] = analytic_peak(5.5, 9.5);
+  (void)a2_ref;
+  const std::vector<int> resolutions = quick ? std::vector<int>{10} : std::vector<int>{10, 20, 40};
+  for (int n : resolutions) {
+    ColumnSetup c;
+    c.rows = n;
+    Scene s = column_scene(c);
+    s.damping.ratio = h;
+    s.damping.f1 = c.vs / (4.0 * c.height);
+    s.damping.f2 = 3.0 * s.damping.f1;
+    WallSpec& base = s.walls[0];
+    base.compliant.halfspace_vs = vr;
+    base.compliant.halfspace_density = rho_r;
+    MotionSpec& m = base.motion;
+    m.type = MotionType::kSynthetic;
+    m.direction = {1.0, 0.0};
+    m.pga_g = 0.1;
+    m.duration = record_s;
+    m.seed = 1;
+    StageSpec dyn;
+    dyn.type = StageType::kDynamic;
+    dyn.name = "dynamic";
+    dyn.duration = record_s + decay_s;
+    s.stages = {dyn};
+    const auto t0 = std::chrono::steady_clock::now();
+    Simulation sim(s);
+    struct Sampler : solver::Observer {
+      std::vector<double> top, input;
+      void on_history(const Simulation& sm) override {
+        if (sm.step_count() == 0) return;
+        top.push_back(sm.monitor_acceleration(0).x());
+        input.push_back(sm.input_acceleration().x());
+      }
+    } obs;
+    const solver::StageResult r = sim.run_stage(dyn, &obs);
+    const double dt = sim.time_step().dt;
+    const auto [f1, a1] = transfer_peak(obs.top, obs.input, dt, 1.5, 4.0);
+    const auto [f2, a2] = transfer_peak(obs.top, obs.input, dt, 5.5, 9.5);
+    (void)a2;
+    const double wall = seconds_since(t0);
+    const double l0 = s.lattice.l0;
+    const std::size_t np = sim.particles().size();
+    rows.push_back(make_row("column_elastic_base", "f1 [Hz] (rel)", l0, np, r.steps, wall, f1, f1_ref, 0.03));
+    rows.push_back(make_row("column_elastic_base", "f2/f1 (rel)", l0, np, r.steps, wall, f2 / f1, f2_ref / f1_ref, 0.03));
+    rows.push_back(make_row("column_elastic_base", "first peak amplification (rel)", l0, np, r.steps, wall, a1,
+                            a1_ref, 0.10));
+  }
+  return rows;
+}
+
+// ---------------------------------------------------------------------------------------
 // sliding_block: a block of bonded particles (2 m x 0.5 m, detached: no bonds to the base)
 // resting by contact on a horizontal rigid base, friction angle phi = atan(N) from
 // [contact]; the base gets a horizontal rectangular acceleration pulse A g for
@@ -168,6 +250,10 @@ std::vector<Case> seismic_cases() {
        "shear column H = 10 m, Vs = 100 m/s, h = 0.05 on a rigid base driven by the synthetic record "
        "(0.1 g, 10 s, seed 1) as a scene motion; DFT ratio surface/base (validation.md 3)",
        run_column_record},
+      {"column_elastic_base",
+       "the column on a compliant base (Lysmer-Kuhlemeyer dashpot, impedance ratio 1/3), the synthetic "
+       "record as outcrop motion; surface/outcrop vs 1 / (cos k*H + i alpha* sin k*H) (validation.md 3)",
+       run_column_elastic_base},
       {"sliding_block",
        "bonded block on a horizontal rigid base by contact friction tan(phi) = 0.2, base pulse 0.6 g for "
        "0.25 s, vs Newmark's closed form D = 0.3679 m (validation.md 11)",

@@ -412,6 +412,12 @@ const Section& scene_schema() {
           real("y_min", kRequired, {}, "m", "bottom edge"),
           real("y_max", kRequired, gt("y_min"), "m", "top edge"),
           schema::table("motion", kMotion, "prescribed motion; absent: fixed"),
+          real("halfspace_vs", 0.0, ge(0), "m/s",
+               "compliant base: shear-wave speed of the half-space under the wall; > 0 makes "
+               "the wall move in x under the soil's force and a Lysmer-Kuhlemeyer dashpot, "
+               "driven by its motion as an outcrop motion (2 rho Vs v_incident); 0: rigid"),
+          real("halfspace_density", 0.0, ge(0), "kg/m3",
+               "compliant base: density of the half-space; 0: the wall material's"),
       }};
   static const Section kMonitor{
       .doc = "Points whose history is recorded; each snaps to the nearest soil particle.",
@@ -476,6 +482,12 @@ const Section& scene_schema() {
                "material of the zone across the boundary segment it was built from")
               .set_reference("materials"),
           schema::table("motion", kMotion, "prescribed motion of the base; absent: fixed"),
+          real("halfspace_vs", 0.0, ge(0), "m/s",
+               "compliant base: shear-wave speed of the half-space under the wall; > 0 makes "
+               "the wall move in x under the soil's force and a Lysmer-Kuhlemeyer dashpot, "
+               "driven by its motion as an outcrop motion (2 rho Vs v_incident); 0: rigid"),
+          real("halfspace_density", 0.0, ge(0), "kg/m3",
+               "compliant base: density of the half-space; 0: the wall material's"),
       }};
   static const Section kSide{
       .doc =
@@ -672,6 +684,8 @@ GeometrySpec geometry_from_tree(const json& j) {
   if (j.contains("base")) {
     g.base.material = j.at("base").at("material").get<std::string>();
     g.base.motion = motion_from_tree(j.at("base").at("motion"));
+    g.base.compliant.halfspace_vs = j.at("base").at("halfspace_vs").get<double>();
+    g.base.compliant.halfspace_density = j.at("base").at("halfspace_density").get<double>();
   }
   if (j.contains("left")) g.left = side_from_tree(j.at("left"));
   if (j.contains("right")) g.right = side_from_tree(j.at("right"));
@@ -709,7 +723,10 @@ json geometry_to_json(const GeometrySpec& g) {
       j["zones"].push_back({{"name", z.name}, {"material", z.material}});
     }
   }
-  j["base"] = {{"material", g.base.material}, {"motion", motion_to_json(g.base.motion)}};
+  j["base"] = {{"material", g.base.material},
+               {"motion", motion_to_json(g.base.motion)},
+               {"halfspace_vs", g.base.compliant.halfspace_vs},
+               {"halfspace_density", g.base.compliant.halfspace_density}};
   j["left"] = side_to_json(g.left);
   j["right"] = side_to_json(g.right);
   return j;
@@ -858,6 +875,8 @@ Scene scene_from_tree(const json& t) {
     spec.y_min = w.at("y_min").get<double>();
     spec.y_max = w.at("y_max").get<double>();
     spec.motion = motion_from_tree(w.at("motion"));
+    spec.compliant.halfspace_vs = w.at("halfspace_vs").get<double>();
+    spec.compliant.halfspace_density = w.at("halfspace_density").get<double>();
   }
   for (const json& m : t.at("monitors")) {
     MonitorSpec& spec = s.monitors.emplace_back();
@@ -1389,6 +1408,8 @@ nlohmann::json scene_to_json(const Scene& s) {
   for (const WallSpec& w : s.walls) {
     json wall = rectangle_to_json(w.name, w.material, w.x_min, w.x_max, w.y_min, w.y_max);
     wall["motion"] = motion_to_json(w.motion);
+    wall["halfspace_vs"] = w.compliant.halfspace_vs;
+    wall["halfspace_density"] = w.compliant.halfspace_density;
     j["walls"].push_back(std::move(wall));
   }
   j["monitors"] = json::array();

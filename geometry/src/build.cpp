@@ -246,6 +246,7 @@ BuiltScene build_scene(const Scene& scene, const BuildOptions& options) {
   };
   const std::size_t first_section_wall = walls.size();
   const std::int32_t base = add_wall("base", g.base.material, g.base.motion);
+  walls[static_cast<std::size_t>(base)].compliant = g.base.compliant;
   spec.curve_walls.push_back({"base", base, nz + base, material_or_across(g.base.material)});
   for (const auto& [side, name] : {std::pair{&g.left, "left"}, std::pair{&g.right, "right"}}) {
     if (side->type == SideBoundary::kFixed) {

@@ -53,8 +53,20 @@ WallDriver::WallDriver(const MotionSpec& m) : spec_(m), dir_(m.direction[0], m.d
 
 WallDriver::WallDriver(std::function<Vec2(double)> path) : dir_(1.0, 0.0), path_(std::move(path)) {}
 
+void WallDriver::impose_velocity(const Vec2& v, double dt) {
+  path_a_ = (v - path_v_) / dt;
+  path_v_ = v;
+  path_d_ += dt * v;
+}
+
 void WallDriver::reset(double dt) {
   d_ = v_ = a_ = 0.0;
+  if (free_) {
+    path_d_.setZero();
+    path_v_.setZero();
+    path_a_.setZero();
+    return;
+  }
   if (path_) {
     path_d_ = path_(0.0);
     path_v_ = (path_d_ - path_(-dt)) / dt;
@@ -77,7 +89,7 @@ void WallDriver::hold() {
 }
 
 void WallDriver::advance(double t_n, double dt) {
-  if (!moves()) return;
+  if (!moves() || free_) return;
   if (path_) {
     const Vec2 d_new = path_(t_n + dt);
     const Vec2 v_new = (d_new - path_d_) / dt;

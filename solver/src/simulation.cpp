@@ -142,6 +142,28 @@ Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& latt
                             section_base ? "geometry.base.motion" : "walls[" + std::to_string(k) + "].motion");
   }
   for (const auto& w : scene_.walls) walls_.emplace_back(w.motion);
+  // Compliant walls move under the soil's force and their dashpot; their motion is the input.
+  for (std::size_t k = 0; k < scene_.walls.size(); ++k) {
+    const CompliantSpec& cs = scene_.walls[k].compliant;
+    if (!cs.enabled()) continue;
+    double x_lo = std::numeric_limits<double>::max(), x_hi = -x_lo, m = 0.0, v = 0.0;
+    for (std::size_t i : wall_particles_) {
+      if (static_cast<std::size_t>(ps_.wall[i]) != k) continue;
+      x_lo = std::min(x_lo, ps_.x0[i].x());
+      x_hi = std::max(x_hi, ps_.x0[i].x());
+      m += ps_.mass[i];
+      v += ps_.volume[i];
+    }
+    if (v <= 0.0) continue;
+    const double rho_w = m / v;
+    const double width = x_hi - x_lo + scene_.lattice.l0;
+    const double rho_r = cs.halfspace_density > 0.0 ? cs.halfspace_density : rho_w;
+    Compliant c{k, rho_r * cs.halfspace_vs * width,
+                0.5 * rho_w * width * geometry::row_spacing(scene_.lattice.type, scene_.lattice.l0),
+                WallDriver(scene_.walls[k].motion)};
+    walls_[k].make_free();
+    compliant_.push_back(std::move(c));
+  }
   // Damping reference: the named wall, else the only moving wall.
   if (!scene_.damping.reference_wall.empty()) {
     for (std::size_t k = 0; k < scene_.walls.size(); ++k)
@@ -273,6 +295,7 @@ void Simulation::begin_stage(const std::string& name, bool continue_clock) {
     time_ = 0.0;
     hold_walls_ = false;
     for (auto& w : walls_) w.reset(dt_.dt);
+    for (auto& c : compliant_) c.input.reset(dt_.dt);
   }
   steps_ = 0;
   work_walls_ = loss_rayleigh_ = loss_local_ = 0.0;
@@ -328,6 +351,25 @@ void Simulation::step(bool geostatic, bool record_energy) {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     wall_v_old[w] = walls_[w].velocity();
     if (!geostatic && !hold_walls_) walls_[w].advance(time_, dt);
+  }
+  // Compliant walls: rigid in x under the soil's force F and the dashpot to the half-space
+  // driven by the outcrop velocity (Joyner and Chen 1975), centred in time:
+  // M (v+ - v-) / dt = F + C (v_out(t_n) - (v+ + v-) / 2).
+  if (!geostatic && !hold_walls_) {
+    for (auto& c : compliant_) {
+      const Vec2 vin_old = c.input.velocity();
+      c.input.advance(time_, dt);
+      const double v_out = 0.5 * (vin_old.x() + c.input.velocity().x());
+      double f = 0.0;
+      for (std::size_t i : wall_particles_) {
+        if (static_cast<std::size_t>(ps_.wall[i]) != c.wall) continue;
+        f += forces_.force[i].x() + (damped ? forces_.force_damp[i].x() : 0.0);
+      }
+      const double v_old = walls_[c.wall].velocity().x();
+      const double h = 0.5 * c.c * dt;
+      const double v_new = ((c.mass - h) * v_old + dt * (f + c.c * v_out)) / (c.mass + h);
+      walls_[c.wall].impose_velocity(Vec2(v_new, 0.0), dt);
+    }
   }
   if (reference_wall_ >= 0) {
     ref_v_new = walls_[static_cast<std::size_t>(reference_wall_)].velocity();
@@ -694,6 +736,9 @@ Vec2 Simulation::monitor_velocity(std::size_t k) const {
 }
 Vec2 Simulation::monitor_acceleration(std::size_t k) const { return monitor_acc_[k]; }
 Vec2 Simulation::base_acceleration() const { return base_acc_; }
+Vec2 Simulation::input_acceleration() const {
+  return compliant_.empty() ? base_acc_ : compliant_.front().input.acceleration();
+}
 
 void Simulation::snapshot_fields(SnapshotFields& out) const {
   const std::size_t n = ps_.size();

@@ -168,5 +168,35 @@ TEST(Stages, DetachedBodyHasNoBondsToTheWall) {
   EXPECT_GT(attached.elastic().bond_count(), sim.elastic().bond_count());
 }
 
+TEST(CompliantBase, AMatchedHalfSpaceAbsorbsTheWaveThatARigidBaseTraps) {
+  // A Ricker pulse up a 3 m layer and back: on a rigid base it rings on (no damping); on a
+  // compliant base of the layer's own impedance the returning wave leaves through the
+  // dashpot, so little energy stays in the layer.
+  MotionSpec m;
+  m.type = MotionType::kRicker;
+  m.amplitude = 2.0;
+  m.frequency = 10.0;
+  m.t0 = 0.15;
+  const auto energy_left = [&](bool compliant) {
+    Scene s = layer_scene(0.25, m);
+    s.damping.ratio = 0.0;
+    if (compliant) {
+      const double vs = std::sqrt(2e7 / (2.0 * 1.3) / 1800.0);
+      s.walls[0].compliant.halfspace_vs = vs;
+      s.walls[0].compliant.halfspace_density = 1800.0;
+    }
+    s.stages = {stage(StageType::kDynamic, 1.0)};
+    Simulation sim(s);
+    sim.run_stage(s.stages[0], nullptr);
+    if (compliant) {
+      EXPECT_NE(sim.input_acceleration(), sim.base_acceleration());
+    }
+    return sim.energy().kinetic + sim.energy().strain;
+  };
+  const double rigid = energy_left(false), absorbed = energy_left(true);
+  EXPECT_GT(rigid, 0.0);
+  EXPECT_LT(absorbed, 0.05 * rigid) << "rigid " << rigid << " J/m, compliant " << absorbed << " J/m";
+}
+
 }  // namespace
 }  // namespace embank::solver

@@ -123,11 +123,24 @@ struct MotionSpec {
 };
 
 /// A rectangle filled with wall particles (same lattice as the soil) that move rigidly.
+/// A compliant base (Lysmer and Kuhlemeyer 1969 dashpot, input after Joyner and Chen 1975):
+/// with halfspace_vs > 0 the wall no longer follows its motion; it moves rigidly in x
+/// (fixed in y) under the soil's force and the force C (v_outcrop - v_wall), C = rho_r V_r
+/// times the wall's width, where v_outcrop, the wall's motion, is the outcrop motion, twice
+/// the incident wave: C v_outcrop = 2 rho_r V_r v_incident per unit width. Its mass is half
+/// a lattice row of the wall material. Fixed during geostatic stages, held during settle.
+struct CompliantSpec {
+  double halfspace_vs = 0.0;       ///< V_r [m/s]; 0: a rigid wall that follows its motion
+  double halfspace_density = 0.0;  ///< rho_r [kg/m3]; 0: the wall material's density
+  bool enabled() const { return halfspace_vs > 0.0; }
+};
+
 struct WallSpec {
   std::string name;
   std::string material;  ///< elastic constants of the wall particles' bonds
   double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  ///< [m]
   MotionSpec motion;
+  CompliantSpec compliant;
 };
 
 struct MonitorSpec {
@@ -193,6 +206,7 @@ struct ZoneSpec {
 struct BaseSpec {
   std::string material;  ///< "" : each wall particle takes that of the zone across its segment
   MotionSpec motion;     ///< like [[walls]] motion; fixed by default
+  CompliantSpec compliant;
 };
 
 struct SideSpec {

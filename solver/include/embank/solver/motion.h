@@ -26,23 +26,30 @@ class WallDriver {
   /// Advances from t_n to t_n + dt: sets velocity(n + 1/2) and displacement(n + 1).
   void advance(double t_n, double dt);
 
-  bool moves() const { return path_ || spec_.type != MotionType::kFixed; }
-  Vec2 displacement() const { return path_ ? path_d_ : Vec2(dir_ * d_); }
+  bool moves() const { return free_ || path_ || spec_.type != MotionType::kFixed; }
+  Vec2 displacement() const { return path_ || free_ ? path_d_ : Vec2(dir_ * d_); }
   /// Velocity at n + 1/2 after advance().
-  Vec2 velocity() const { return path_ ? path_v_ : Vec2(dir_ * v_); }
+  Vec2 velocity() const { return path_ || free_ ? path_v_ : Vec2(dir_ * v_); }
   /// Acceleration (v(n+1/2) - v(n-1/2)) / dt of the last advance().
-  Vec2 acceleration() const { return path_ ? path_a_ : Vec2(dir_ * a_); }
+  Vec2 acceleration() const { return path_ || free_ ? path_a_ : Vec2(dir_ * a_); }
   /// Back to the state before t = 0 for steps of dt: the velocity at -dt/2 and the
   /// displacement at 0 that the motion prescribes (both 0 for an acceleration input).
   void reset(double dt);
   /// Stops where it is: velocity and acceleration zero, displacement kept.
   void hold();
+  /// A wall whose motion the time loop computes (a compliant base): moves() is true,
+  /// advance() does nothing and impose_velocity() sets each step's velocity.
+  void make_free() { free_ = true; }
+  bool free() const { return free_; }
+  /// Sets velocity(n + 1/2) = v and displacement(n + 1) += dt v (free walls).
+  void impose_velocity(const Vec2& v, double dt);
 
  private:
   MotionSpec spec_;
   Vec2 dir_;
   double d_ = 0.0, v_ = 0.0, a_ = 0.0;
   std::function<Vec2(double)> path_;
+  bool free_ = false;
   Vec2 path_d_ = Vec2::Zero(), path_v_ = Vec2::Zero(), path_a_ = Vec2::Zero();
 };
 

@@ -172,6 +172,9 @@ class Simulation {
   Vec2 monitor_acceleration(std::size_t k) const;
   /// Acceleration of the damping reference wall in the last step (zero if none).
   Vec2 base_acceleration() const;
+  /// The input (outcrop) acceleration of the first compliant wall in the last step; the
+  /// same as base_acceleration() for a rigid base.
+  Vec2 input_acceleration() const;
   /// Displacement of the damping reference wall at history_time() since the last geostatic
   /// stage (or the start), and its velocity in the last step (zero if none).
   Vec2 base_displacement() const;
@@ -209,6 +212,14 @@ class Simulation {
   std::unique_ptr<ContactModel> contact_;
   std::vector<ElasticConstants> elastic_;
   std::vector<WallDriver> walls_;
+  /// A compliant wall (scene.h CompliantSpec): its input motion and dashpot.
+  struct Compliant {
+    std::size_t wall = 0;
+    double c = 0.0;     ///< dashpot rho_r V_r width [N s/m per m]
+    double mass = 0.0;  ///< [kg/m]
+    WallDriver input;   ///< the outcrop motion
+  };
+  std::vector<Compliant> compliant_;  ///< empty unless a wall is compliant
   std::vector<std::size_t> wall_particles_;
   std::vector<MonitorPoint> monitors_;
   std::vector<Vec2> monitor_v_prev_, monitor_acc_;
