@@ -59,6 +59,17 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text;
 }
 
+/// scenes/levee/levee.toml at the analysis resolution l0 = 0.25 m (the numbers its README
+/// shows for the lattice; the scene itself runs at the demo resolution).
+std::string levee_text() {
+  std::string text = read(scenes() / "levee" / "levee.toml");
+  const auto at = text.find("\nl0 = ");
+  EXPECT_NE(at, std::string::npos);
+  const auto end = text.find('\n', at + 1);
+  return text.replace(at, end - at, "\nl0 = 0.25");
+}
+Scene levee_scene() { return parse_scene(levee_text(), "levee.toml", scenes() / "levee"); }
+
 ::testing::AssertionResult input_error(const std::function<void()>& f, const std::string& file,
                                        const std::string& key,
                                        std::initializer_list<std::string> fragments) {
@@ -114,7 +125,7 @@ TEST(BuildScene, ParametricAndGeoPathsGiveTheSameLattice) {
 
 TEST(BuildScene, LeveeNumbers) {
   // The numbers scenes/levee/README.md shows.
-  const BuiltScene b = build_scene(load_scene(scenes() / "levee" / "levee.toml"));
+  const BuiltScene b = build_scene(levee_scene());
   ASSERT_EQ(b.report.zones.size(), 2u);
   EXPECT_EQ(b.report.zones[0].name, "embankment");
   EXPECT_EQ(b.report.zones[0].particles, 1484u);
@@ -128,23 +139,24 @@ TEST(BuildScene, LeveeNumbers) {
 }
 
 TEST(BuildScene, TheSolverSceneCarriesTheSectionsWallsAndMonitors) {
-  const Scene scene = load_scene(scenes() / "levee" / "levee.toml");
+  const Scene scene = levee_scene();
   const BuiltScene b = build_scene(scene);
   EXPECT_NO_THROW(validate_scene(b.scene));
   ASSERT_EQ(b.scene.walls.size(), 1u);
   EXPECT_EQ(b.scene.walls[0].name, "base");
   EXPECT_EQ(b.scene.walls[0].material, "foundation");
-  EXPECT_EQ(b.scene.walls[0].motion.type, MotionType::kRicker);
+  EXPECT_EQ(b.scene.walls[0].motion.type, MotionType::kSynthetic);
   EXPECT_LT(b.scene.walls[0].y_max, -5.0 + 1e-9 + 0.5 * 0.25);
-  ASSERT_EQ(b.scene.monitors.size(), 6u);
+  ASSERT_EQ(b.scene.monitors.size(), 8u);
   EXPECT_EQ(b.scene.monitors[0].name, "crest_center");
-  EXPECT_EQ(b.scene.monitors[5].name, "foundation_mid");
+  EXPECT_EQ(b.scene.monitors[5].name, "slope_left");
+  EXPECT_EQ(b.scene.monitors[7].name, "foundation_mid");
   for (std::size_t k = 0; k < b.lattice.size(); ++k) {
     EXPECT_EQ(b.lattice.wall[k], b.lattice.kind[k] == 1 ? 0 : -1);
   }
-  // The input scene is unchanged: no walls, one monitor.
+  // The input scene is unchanged: no walls, its three monitors.
   EXPECT_TRUE(scene.walls.empty());
-  EXPECT_EQ(scene.monitors.size(), 1u);
+  EXPECT_EQ(scene.monitors.size(), 3u);
 }
 
 TEST(BuildScene, RectanglesScenesAreUnchanged) {
@@ -190,7 +202,7 @@ TEST(BuildScene, SideBoundaries) {
 }
 
 TEST(BuildScene, PeriodicSection) {
-  std::string text = read(scenes() / "levee" / "levee.toml");
+  std::string text = levee_text();
   text = replaced(text, "left = { type = \"free\" }", "left = { type = \"periodic\" }");
   text = replaced(text, "right = { type = \"free\" }", "right = { type = \"periodic\" }");
   const std::string periodic = replaced(text, "x_min = -30.0\nx_max = 30.0",
@@ -206,7 +218,7 @@ TEST(BuildScene, PeriodicSection) {
 }
 
 TEST(BuildScene, SceneErrors) {
-  const std::string levee = read(scenes() / "levee" / "levee.toml");
+  const std::string levee = levee_text();
   const fs::path dir = scenes() / "levee";
   const auto built = [&](const std::string& text) {
     build_scene(parse_scene(text, "t.toml", dir));
@@ -235,12 +247,12 @@ TEST(BuildScene, SceneErrors) {
       "t.toml", "walls[0].name", {"\"base\" is the name of a wall the section builds"}));
   EXPECT_TRUE(input_error(
       [&] { built(levee + "[[monitors]]\nname = \"crest_left\"\nx = -2\ny = 5\n"); }, "t.toml",
-      "monitors[1].name", {"\"crest_left\" is also a named point of the section, at (-3, 5)"}));
+      "monitors[3].name", {"\"crest_left\" is also a named point of the section, at (-3, 5)"}));
   EXPECT_NO_THROW(built(levee + "[[monitors]]\nname = \"crest_left\"\nx = -3\ny = 5\n"));
 }
 
 TEST(BuildScene, UserWallsAreAddedAfterTheSection) {
-  const std::string levee = read(scenes() / "levee" / "levee.toml");
+  const std::string levee = levee_text();
   const std::string text =
       levee +
       "[[walls]]\nname = \"sheet_pile\"\nmaterial = \"foundation\"\nx_min = 15.0\nx_max = 15.5\n"
@@ -368,7 +380,7 @@ TEST(SectionCommand, WarnsAboutZonesOffByMoreThanOnePercent) {
   // embankment above gains what the foundation loses at their interface.
   const TempDir tmp;
   const std::string text =
-      replaced(read(scenes() / "levee" / "levee.toml"), "thickness = 5.0", "thickness = 4.0");
+      replaced(levee_text(), "thickness = 5.0", "thickness = 4.0");
   SectionOptions opt;
   opt.out_dir = tmp.path() / "out";
   opt.write_model = false;
