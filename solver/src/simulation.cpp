@@ -367,7 +367,9 @@ void Simulation::step(bool geostatic, bool record_energy) {
       }
       const double v_old = walls_[c.wall].velocity().x();
       const double h = 0.5 * c.c * dt;
-      const double v_new = ((c.mass - h) * v_old + dt * (f + c.c * v_out)) / (c.mass + h);
+      // The static reaction of the geostatic stage is the half-space's: only the change
+      // drives the base, so an asymmetric section does not creep.
+      const double v_new = ((c.mass - h) * v_old + dt * (f - c.f_static + c.c * v_out)) / (c.mass + h);
       walls_[c.wall].impose_velocity(Vec2(v_new, 0.0), dt);
     }
   }
@@ -614,6 +616,13 @@ StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
     }
     base_d_ref_ = reference_wall_ >= 0 ? walls_[static_cast<std::size_t>(reference_wall_)].displacement()
                                        : Vec2(Vec2::Zero());
+    // Compliant bases keep the static horizontal reaction (the forces of the last step).
+    for (auto& c : compliant_) {
+      c.f_static = 0.0;
+      for (std::size_t i : wall_particles_) {
+        if (static_cast<std::size_t>(ps_.wall[i]) == c.wall) c.f_static += forces_.force[i].x();
+      }
+    }
     return r;
   }
 

@@ -198,5 +198,29 @@ TEST(CompliantBase, AMatchedHalfSpaceAbsorbsTheWaveThatARigidBaseTraps) {
   EXPECT_LT(absorbed, 0.05 * rigid) << "rigid " << rigid << " J/m, compliant " << absorbed << " J/m";
 }
 
+TEST(CompliantBase, TheStaticReactionDoesNotMakeTheBaseCreep) {
+  // A layer against a fixed side wall on its left: under gravity the soil pushes on that
+  // wall and the base carries the opposite horizontal reaction. With no input, the
+  // compliant base must stay where the geostatic stage left it.
+  MotionSpec fixed;
+  Scene s = layer_scene(0.5, fixed);
+  s.physics.gravity = {0.0, -9.81};
+  WallSpec side = s.walls[0];
+  side.name = "side";
+  side.x_min = -3.0 - 4.0 * 0.5;
+  side.x_max = -3.0;
+  side.y_min = -4.0 * 0.5;
+  side.y_max = 3.0;
+  s.walls[0].x_min = -3.0;
+  s.walls.push_back(side);
+  s.walls[0].compliant.halfspace_vs = 200.0;
+  StageSpec geo = stage(StageType::kGeostatic, 0.0);
+  geo.force_tolerance = 1e-6;
+  s.stages = {geo, stage(StageType::kDynamic, 1.0)};
+  Simulation sim(s);
+  for (const auto& st : s.stages) sim.run_stage(st, nullptr);
+  EXPECT_LT(std::abs(sim.base_displacement().x()), 1e-6) << sim.base_displacement().x();
+}
+
 }  // namespace
 }  // namespace embank::solver

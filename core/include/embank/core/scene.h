@@ -128,7 +128,9 @@ struct MotionSpec {
 /// (fixed in y) under the soil's force and the force C (v_outcrop - v_wall), C = rho_r V_r
 /// times the wall's width, where v_outcrop, the wall's motion, is the outcrop motion, twice
 /// the incident wave: C v_outcrop = 2 rho_r V_r v_incident per unit width. Its mass is half
-/// a lattice row of the wall material. Fixed during geostatic stages, held during settle.
+/// a lattice row of the wall material. Fixed during geostatic stages (the static horizontal
+/// reaction at their end is then carried by the half-space: only changes of the soil's
+/// force drive the base), held during settle.
 struct CompliantSpec {
   double halfspace_vs = 0.0;       ///< V_r [m/s]; 0: a rigid wall that follows its motion
   double halfspace_density = 0.0;  ///< rho_r [kg/m3]; 0: the wall material's density

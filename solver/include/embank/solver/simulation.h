@@ -218,6 +218,7 @@ class Simulation {
     double c = 0.0;     ///< dashpot rho_r V_r width [N s/m per m]
     double mass = 0.0;  ///< [kg/m]
     WallDriver input;   ///< the outcrop motion
+    double f_static = 0.0;  ///< x force of the soil on the wall at the end of the last geostatic stage
   };
   std::vector<Compliant> compliant_;  ///< empty unless a wall is compliant
   std::vector<std::size_t> wall_particles_;
