@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace embank::solver {
 
@@ -24,7 +25,9 @@ double motion_value(const MotionSpec& m, double t) {
       const double phase = m.frequency * tau + (m.f_end - m.frequency) * tau * tau / (2.0 * m.duration);
       return m.amplitude * std::sin(2.0 * kPi * phase);
     }
-    case MotionType::kTable: {
+    case MotionType::kTable:
+    case MotionType::kRecord:     // resolved into table rows (seismic/base_motion.h)
+    case MotionType::kSynthetic: {
       const auto& tb = m.table;
       if (tb.empty() || t < tb.front().first || t > tb.back().first) return 0.0;
       auto it = std::upper_bound(tb.begin(), tb.end(), t,
@@ -40,14 +43,30 @@ double motion_value(const MotionSpec& m, double t) {
 }
 
 WallDriver::WallDriver(const MotionSpec& m) : spec_(m), dir_(m.direction[0], m.direction[1]) {
+  if ((m.type == MotionType::kRecord || m.type == MotionType::kSynthetic) && m.table.empty()) {
+    throw std::logic_error("WallDriver: a record or synthetic motion must be resolved first "
+                           "(seismic::resolve_motion)");
+  }
   const double n = dir_.norm();
   if (n > 0.0) dir_ /= n;
 }
 
 WallDriver::WallDriver(std::function<Vec2(double)> path) : dir_(1.0, 0.0), path_(std::move(path)) {}
 
+void WallDriver::impose_velocity(const Vec2& v, double dt) {
+  path_a_ = (v - path_v_) / dt;
+  path_v_ = v;
+  path_d_ += dt * v;
+}
+
 void WallDriver::reset(double dt) {
   d_ = v_ = a_ = 0.0;
+  if (free_) {
+    path_d_.setZero();
+    path_v_.setZero();
+    path_a_.setZero();
+    return;
+  }
   if (path_) {
     path_d_ = path_(0.0);
     path_v_ = (path_d_ - path_(-dt)) / dt;
@@ -63,8 +82,14 @@ void WallDriver::reset(double dt) {
   }
 }
 
+void WallDriver::hold() {
+  v_ = a_ = 0.0;
+  path_v_.setZero();
+  path_a_.setZero();
+}
+
 void WallDriver::advance(double t_n, double dt) {
-  if (!moves()) return;
+  if (!moves() || free_) return;
   if (path_) {
     const Vec2 d_new = path_(t_n + dt);
     const Vec2 v_new = (d_new - path_d_) / dt;
