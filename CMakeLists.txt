@@ -58,7 +58,7 @@ endfunction()
 
 set(EMBANK_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Shared data folder (EMBANK_SHARED)")
 
-foreach(dir core geometry seismic solver postproc apps tests)
+foreach(dir core geometry seismic solver postproc calibration apps tests)
   add_subdirectory(${dir})
 endforeach()
 if(benchmark_FOUND)

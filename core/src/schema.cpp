@@ -409,7 +409,7 @@ class Validator {
       case Type::kFloatArray: {
         const auto* arr = n.as_array();
         if (arr == nullptr) fail_type(n, path, type_name(e));
-        if (arr->size() != e.length) {
+        if (e.length > 0 ? arr->size() != e.length : arr->empty()) {
           fail(line_of_node(n), path,
                "expected " + type_name(e) + ", got " + std::to_string(arr->size()) +
                    (arr->size() == 1 ? " element" : " elements"));
@@ -845,7 +845,7 @@ std::string type_name(const Entry& e) {
     case Type::kEnum:
       return "one of " + quoted_list(e.choices);
     case Type::kFloatArray:
-      return "array of " + std::to_string(e.length) + " floats";
+      return e.length > 0 ? "array of " + std::to_string(e.length) + " floats" : "array of one or more floats";
     case Type::kFloatOrKeyword:
       return "float or " + quoted_list(e.choices);
     case Type::kTable:

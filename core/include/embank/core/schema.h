@@ -33,7 +33,7 @@ enum class Type {
   kBool,
   kString,
   kEnum,            ///< string, one of Entry::choices
-  kFloatArray,      ///< array of exactly Entry::length floats (integers accepted)
+  kFloatArray,      ///< array of exactly Entry::length floats (integers accepted); length 0: one or more
   kFloatOrKeyword,  ///< a float, or one of the strings in Entry::choices (e.g. "auto")
   kTable,           ///< sub-table described by Entry::section; absent means all defaults
   kTableArray,      ///< array of tables ([[key]]) each described by Entry::section
@@ -79,7 +79,7 @@ struct Entry {
   std::string unit;  ///< SI unit, "-" for dimensionless numbers, "" for non-numbers
   std::string doc;
   std::vector<std::string> choices;  ///< kEnum values / kFloatOrKeyword keywords
-  std::size_t length = 0;            ///< kFloatArray length
+  std::size_t length = 0;            ///< kFloatArray length; 0: any length >= 1
   const Section* section = nullptr;  ///< kTable / kTableArray layout
   std::size_t min_items = 0;         ///< kTableArray: fewest elements allowed
   bool unique = false;               ///< in a table array: the value differs between its elements

@@ -1,0 +1,39 @@
+#pragma once
+// Damping ratio h (and natural frequency) from test records, and the Rayleigh coefficients
+// that give a scene that ratio.
+//
+//  free vibration    y(t) = A exp(-h w t) cos(w sqrt(1 - h^2) t + p) + y0,  w = 2 pi f,
+//                    t from the first sample; fitted parameters A, h, f, p, y0.
+//  transfer function |H(f)| = sqrt((1 + (2 h r)^2) / ((1 - r^2)^2 + (2 h r)^2)), r = f / fn:
+//                    the absolute-acceleration transmissibility of a one-degree-of-freedom
+//                    oscillator on a moving base (Chopra, Dynamics of Structures, 3.6);
+//                    fitted parameters h, fn.
+// Both with ordinary least squares (the loss is quadratic: records have Gaussian-like noise,
+// not outliers).
+
+#include <vector>
+
+#include "embank/calibration/fit.h"
+
+namespace embank::calibration {
+
+/// Names "h", "f_hz", "amplitude", "phase_rad", "offset" (amplitude and offset in the unit
+/// of the record's value column). At least 2 full cycles of a decaying oscillation are
+/// needed for a start; throws InputError otherwise. Times must increase.
+FitResult fit_free_vibration(const std::vector<double>& t, const std::vector<double>& y);
+
+/// Names "h", "f_hz" (the natural frequency fn). f > 0 increasing, amplification > 0.
+FitResult fit_transfer_function(const std::vector<double>& f_hz, const std::vector<double>& amplification);
+
+/// The analytic transmissibility above.
+double transmissibility(double f_hz, double fn_hz, double h);
+
+/// Rayleigh damping C = a0 M + a1 K with ratio h at f1 and f2 (the solver's formula,
+/// Simulation::rayleigh_alpha/beta): a0 = 2 h w1 w2 / (w1 + w2) [1/s], a1 = 2 h / (w1 + w2) [s].
+/// Between f1 and f2 the ratio h(f) = a0 / (2 w) + a1 w / 2 is below h.
+struct RayleighCoefficients {
+  double a0_per_s = 0.0, a1_s = 0.0;
+};
+RayleighCoefficients rayleigh_coefficients(double h, double f1_hz, double f2_hz);
+
+}  // namespace embank::calibration

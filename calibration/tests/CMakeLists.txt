@@ -1,0 +1,4 @@
+embank_add_test(calibration_tests
+  SOURCES element_test.cpp csv_test.cpp
+  LIBS embank_calibration
+  LABELS unit)
