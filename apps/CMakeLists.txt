@@ -3,9 +3,9 @@ target_include_directories(embank_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(embank_verify PUBLIC embank_solver embank_geometry nlohmann_json::nlohmann_json
   PRIVATE embank_warnings embank_tuning)
 
-add_library(embank_run run_driver.cpp srm_command.cpp)
+add_library(embank_run run_driver.cpp srm_command.cpp calibrate_command.cpp)
 target_include_directories(embank_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(embank_run PUBLIC embank_solver embank_postproc embank_geometry nlohmann_json::nlohmann_json
+target_link_libraries(embank_run PUBLIC embank_solver embank_postproc embank_geometry embank_calibration nlohmann_json::nlohmann_json
   PRIVATE embank_warnings)
 
 # CLI11 is slow to compile: it is included in this one translation unit only.

@@ -15,6 +15,7 @@
 #include "embank/seismic/record_commands.h"
 #include "embank/seismic/screening_commands.h"
 #include "embank/geometry/section_command.h"
+#include "calibrate_command.h"
 #include "srm_command.h"
 #include "run_driver.h"
 #include "verify/verify_driver.h"
@@ -164,6 +165,14 @@ int main(int argc, char** argv) {
   srm->add_option("--material", srm_opt.materials, "Material to reduce (default: every drucker_prager one)");
   srm->add_flag("--json", json, "One JSON object");
 
+  // embank calibrate
+  auto* calibrate = app.add_subcommand("calibrate", "Fit c, phi and h to test data or measured response (docs/calibration.md)");
+  embank::app::CalibrateOptions calib_opt;
+  calibrate->add_option("file", calib_opt.file, "Calibration file (TOML)");
+  calibrate->add_option("--threads", calib_opt.threads, "Concurrent simulations (system level)")->check(CLI::Range(1, 1024));
+  calibrate->add_flag("--schema-markdown", calib_opt.schema_markdown, "Print the file format as Markdown");
+  calibrate->add_flag("--json", json, "One JSON object");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -238,6 +247,7 @@ int main(int argc, char** argv) {
       return print(embank::seismic::newmark_command(nm));
     }
     if (*srm) return print(embank::app::run_srm(srm_opt));
+    if (*calibrate) return embank::app::calibrate_main(calib_opt, json);
     if (*section) {
       const auto report = embank::geometry::section_command(embank::load_scene(section_scene), section_opt);
       if (json) {

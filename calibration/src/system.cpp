@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -33,27 +34,34 @@ double interpolate(const std::vector<double>& xs, const std::vector<double>& ys,
   return ys[j - 1] + s * (ys[j] - ys[j - 1]);
 }
 
-/// Records the displacement histories of the monitors the observations need.
+/// Records the displacement histories of the monitors the observations need, relative to
+/// the base (a particle of the first moving wall; absolute without one), all at the same
+/// time level (positions at step n).
 class HistoryRecorder : public solver::Observer {
  public:
-  explicit HistoryRecorder(std::vector<std::size_t> monitors) : monitors_(std::move(monitors)) {
-    values_.resize(monitors_.size());
+  HistoryRecorder(std::vector<std::size_t> particles, long base) : particles_(std::move(particles)), base_(base) {
+    values_.resize(particles_.size());
   }
   void on_history(const solver::Simulation& sim) override {
-    const double t = sim.history_time();
+    const double t = sim.time();
     if (!time_.empty() && t <= time_.back()) return;  // the stage end repeats the last row
     time_.push_back(t);
-    for (std::size_t k = 0; k < monitors_.size(); ++k) {
-      const auto d = sim.monitor_displacement(monitors_[k]);
+    const auto& ps = sim.particles();
+    const solver::Vec2 b = base_ >= 0 ? solver::Vec2(ps.x[static_cast<std::size_t>(base_)] -
+                                                     ps.x_ref[static_cast<std::size_t>(base_)])
+                                      : solver::Vec2::Zero();
+    for (std::size_t k = 0; k < particles_.size(); ++k) {
+      const solver::Vec2 d = ps.x[particles_[k]] - ps.x_ref[particles_[k]] - b;
       values_[k][0].push_back(d.x());
       values_[k][1].push_back(d.y());
     }
   }
   const std::vector<double>& time() const { return time_; }
-  const std::vector<double>& series(std::size_t k, int comp) const { return values_[k][comp]; }
+  const std::vector<double>& series(std::size_t k, int comp) const { return values_[k][static_cast<std::size_t>(comp)]; }
 
  private:
-  std::vector<std::size_t> monitors_;
+  std::vector<std::size_t> particles_;
+  long base_;
   std::vector<double> time_;
   std::vector<std::array<std::vector<double>, 2>> values_;
 };
@@ -168,13 +176,22 @@ class Evaluator {
       throw InputError("", 0, name, "no monitor '" + name + "' in the scene");
     };
     std::vector<std::size_t> mons;
-    for (std::size_t i : prep.observations)
-      if (problem_.observations[i].type != ObservationType::kProfile) mons.push_back(monitor_index(problem_.observations[i].monitor));
-    HistoryRecorder rec(mons);
+    for (std::size_t i : prep.observations) {
+      if (problem_.observations[i].type != ObservationType::kProfile) {
+        mons.push_back(sim.monitors()[monitor_index(problem_.observations[i].monitor)].particle);
+      }
+    }
+    const auto& ps = sim.particles();
+    long base = -1;
+    for (std::size_t i = 0; i < ps.size() && base < 0; ++i) {
+      if (!ps.is_soil(i) && s.walls[static_cast<std::size_t>(ps.wall[i])].motion.type != MotionType::kFixed) {
+        base = static_cast<long>(i);
+      }
+    }
+    HistoryRecorder rec(mons, base);
     if (s.geostatic.enabled) sim.run_geostatic(nullptr);
     // Surface particles at the start of the dynamic stage: the highest soil particle of
     // each l0-wide column.
-    const auto& ps = sim.particles();
     const double l0 = s.lattice.l0;
     std::map<long, std::size_t> top;
     for (std::size_t i = 0; i < ps.size(); ++i) {
@@ -195,7 +212,10 @@ class Evaluator {
         std::vector<double> xs, uy;
         for (std::size_t k : surface) {
           xs.push_back(ps.x_ref[k].x());
-          uy.push_back(ps.x[k].y() - ps.x_ref[k].y());
+          const double by = base >= 0 ? ps.x[static_cast<std::size_t>(base)].y() -
+                                            ps.x_ref[static_cast<std::size_t>(base)].y()
+                                      : 0.0;
+          uy.push_back(ps.x[k].y() - ps.x_ref[k].y() - by);
         }
         for (double xq : o.at) out.push_back(interpolate(xs, uy, xq));
         continue;

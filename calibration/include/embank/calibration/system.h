@@ -1,7 +1,8 @@
 #pragma once
 // System-level calibration: the MPS solver in the loop. Chosen parameters (c or phi of
 // named drucker_prager materials, and the scene's damping ratio h) are fitted so that
-// simulated observations match measured ones:
+// simulated observations match measured ones (displacements relative to the base: a
+// particle of the first moving wall, so the rigid base motion is not part of them):
 //   history   a monitor's displacement component at given times (linear interpolation of
 //             the history recorded every `history_interval`)
 //   residual  a monitor's displacement component at the end of the run

@@ -1,0 +1,80 @@
+#include "calibrate_command.h"
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "embank/calibration/calib_file.h"
+#include "embank/core/error.h"
+
+namespace embank::app {
+
+nlohmann::json run_calibrate(const CalibrateOptions& opt) {
+  calibration::CalibrateOverrides ov;
+  ov.threads = opt.threads;
+  return calibration::run_calibration_file(opt.file, ov);
+}
+
+std::string calibrate_text(const nlohmann::json& r) {
+  std::ostringstream s;
+  char b[256];
+  s << "calibration (" << r.value("kind", "") << "): " << r.value("file", "") << "\n";
+  const auto& order = r["parameter_order"];
+  for (const auto& n : order) {
+    const std::string name = n;
+    const double v = r["parameters"][name];
+    if (r["std_error"].contains(name)) {
+      std::snprintf(b, sizeof b, "  %-24s %14.6g +- %.3g\n", name.c_str(), v, r["std_error"][name].get<double>());
+    } else {
+      std::snprintf(b, sizeof b, "  %-24s %14.6g (no standard error)\n", name.c_str(), v);
+    }
+    s << b;
+  }
+  if (!r["correlation"].empty()) {
+    s << "  correlation:\n";
+    for (const auto& row : r["correlation"]) {
+      s << "   ";
+      for (const auto& c : row) {
+        std::snprintf(b, sizeof b, " %7.3f", c.get<double>());
+        s << b;
+      }
+      s << "\n";
+    }
+  }
+  if (r.contains("drucker_prager")) {
+    const auto& d = r["drucker_prager"];
+    std::snprintf(b, sizeof b, "  Drucker-Prager (%s): alpha = %.6g, kappa = %.6g Pa\n",
+                  d["fit"].get<std::string>().c_str(), d["alpha"].get<double>(), d["kappa_pa"].get<double>());
+    s << b;
+  }
+  if (r.contains("rayleigh")) {
+    const auto& d = r["rayleigh"];
+    std::snprintf(b, sizeof b, "  Rayleigh for h at %.4g and %.4g Hz: a0 = %.6g 1/s, a1 = %.6g s\n",
+                  d["f1_hz"].get<double>(), d["f2_hz"].get<double>(), d["a0_per_s"].get<double>(),
+                  d["a1_s"].get<double>());
+    s << b;
+  }
+  std::snprintf(b, sizeof b, "  cost %.6g -> %.6g, %d iterations, %lld simulations, %.2f s\n",
+                r["cost_initial"].get<double>(), r["cost_final"].get<double>(), r["iterations"].get<int>(),
+                static_cast<long long>(r["simulations"].get<std::int64_t>()), r["wall_s"].get<double>());
+  s << b;
+  for (const auto& w : r["warnings"]) s << "  warning: " << w.get<std::string>() << "\n";
+  return s.str();
+}
+
+int calibrate_main(const CalibrateOptions& opt, bool json) {
+  if (opt.schema_markdown) {
+    std::cout << calibration::calibration_schema_markdown();
+    return 0;
+  }
+  if (opt.file.empty()) throw InputError("", 0, "calibrate", "name a calibration FILE (or --schema-markdown)");
+  const auto report = run_calibrate(opt);
+  if (json) {
+    std::cout << report.dump() << std::endl;
+  } else {
+    std::cout << calibrate_text(report);
+  }
+  return 0;
+}
+
+}  // namespace embank::app
