@@ -1,6 +1,7 @@
-add_library(embank_verify verify/verify_cases.cpp verify/verify_plastic.cpp verify/verify_driver.cpp)
+add_library(embank_verify verify/verify_cases.cpp verify/verify_plastic.cpp verify/verify_calib.cpp
+  verify/verify_driver.cpp)
 target_include_directories(embank_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(embank_verify PUBLIC embank_solver embank_geometry nlohmann_json::nlohmann_json
+target_link_libraries(embank_verify PUBLIC embank_solver embank_geometry embank_calibration nlohmann_json::nlohmann_json
   PRIVATE embank_warnings embank_tuning)
 
 add_library(embank_run run_driver.cpp srm_command.cpp calibrate_command.cpp)

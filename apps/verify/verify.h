@@ -40,6 +40,8 @@ struct Case {
 const std::vector<Case>& all_cases();
 /// The elasto-plastic cases (verify_plastic.cpp), part of all_cases().
 std::vector<Case> plastic_cases();
+/// The calibration twin experiment (verify_calib.cpp), part of all_cases().
+std::vector<Case> calibration_cases();
 
 /// Error measure: relative to the reference, or absolute when the reference is 0.
 double relative_error(double value, double reference);

@@ -452,6 +452,7 @@ const std::vector<Case>& all_cases() {
        run_damping},
     };
     for (auto& p : plastic_cases()) c.push_back(std::move(p));
+    for (auto& p : calibration_cases()) c.push_back(std::move(p));
     return c;
   }();
   return cases;
