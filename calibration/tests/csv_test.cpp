@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "embank/calibration/calib_file.h"
 #include "embank/calibration/csv.h"
@@ -98,6 +99,18 @@ TEST(CalibFile, SystemKeysDoNotApplyToStrength) {
   const auto f = write("mixed.toml",
                        "format_version = 1\nkind = \"strength\"\n[strength]\ndata = \"shear.csv\"\n[system]\nthreads = 2\n");
   EXPECT_THROW(run_calibration_file(f), InputError);
+}
+
+TEST(CalibFile, DocIsCurrent) {
+  // docs/calibration.md ends with the generated format; regenerate the part from
+  // "# Calibration file format" on with `build/bin/embank calibrate --schema-markdown`.
+  std::ifstream in(std::filesystem::path(EMBANK_SOURCE_DIR) / "docs" / "calibration.md");
+  ASSERT_TRUE(in) << "docs/calibration.md not found";
+  std::stringstream buf;
+  buf << in.rdbuf();
+  EXPECT_NE(buf.str().find(calibration_schema_markdown()), std::string::npos)
+      << "docs/calibration.md is stale: replace its '# Calibration file format' part by the output of "
+         "`build/bin/embank calibrate --schema-markdown`";
 }
 
 }  // namespace

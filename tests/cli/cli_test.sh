@@ -45,6 +45,41 @@ PY
       h5dump -a /diagnosis "$tmp/out/results.h5" | grep -q "particle" || fail "no diagnosis attribute"
     fi
     ;;
+  calibrate_json)
+    ex="$data/../../calibration/examples"
+    "$embank" calibrate "$ex/strength.toml" --json >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ $rc -eq 0 ] || fail "exit code $rc: $(cat "$tmp/stderr")"
+    "$py" - "$tmp/stdout" <<'PY' || fail "stdout is not one JSON object with the calibration keys"
+import json, sys
+text = open(sys.argv[1]).read()
+obj = json.loads(text)
+for k in ("parameters", "std_error", "correlation", "cost_initial", "cost_final", "iterations",
+          "simulations", "wall_s"):
+    assert k in obj, k
+assert set(obj["parameters"]) == {"c_pa", "phi_deg"}
+assert "alpha" in obj["drucker_prager"] and "kappa_pa" in obj["drucker_prager"]
+assert text.strip().count("\n") == 0
+PY
+    "$embank" calibrate "$ex/damping.toml" --json >"$tmp/stdout" 2>"$tmp/stderr" || fail "damping: $(cat "$tmp/stderr")"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert "a0_per_s" in o["rayleigh"] and "h" in o["parameters"]' \
+      "$tmp/stdout" || fail "damping report lacks rayleigh or h"
+    ;;
+  calibrate_bad_csv_exit2)
+    printf 'sigma_n_pa,tau_pa\n50000,30000\n100000,oops\n200000,90000\n' >"$tmp/shear.csv"
+    printf 'format_version = 1\nkind = "strength"\n[strength]\ndata = "shear.csv"\n' >"$tmp/calib.toml"
+    "$embank" calibrate "$tmp/calib.toml" --json >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ $rc -eq 2 ] || fail "exit code $rc, expected 2"
+    grep -q "shear.csv:3" "$tmp/stderr" || fail "message lacks file:line: $(cat "$tmp/stderr")"
+    grep -q "tau_pa" "$tmp/stderr" || fail "message lacks the column: $(cat "$tmp/stderr")"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert o["exit_code"]==2' "$tmp/stdout" \
+      || fail "--json did not print one error object"
+    printf 'format_version = 1\nkind = "strength"\n[strength]\ndata = "shear.csv"\nlos = 1\n' >"$tmp/calib.toml"
+    "$embank" calibrate "$tmp/calib.toml" >"$tmp/stdout" 2>"$tmp/stderr"
+    [ $? -eq 2 ] || fail "unknown key: exit code not 2"
+    grep -q "calib.toml:5" "$tmp/stderr" || fail "unknown key message lacks file:line: $(cat "$tmp/stderr")"
+    ;;
   bad_scene_exit2)
     "$embank" scene check "$data/scenes/bad_nu.toml" >"$tmp/stdout" 2>"$tmp/stderr"
     rc=$?
