@@ -319,7 +319,13 @@ json run_calibration_file(const std::filesystem::path& file, const CalibrateOver
     o.l0_final = s["l0_final"];
     o.final_check = s["final_check"];
     o.verbose = ov.verbose;
-    j = to_json(calibrate_system(problem, o));
+    try {
+      j = to_json(calibrate_system(problem, o));
+    } catch (const InputError& e) {
+      // Observation keys refer to this file (a monitor missing from a built scene).
+      if (e.key().rfind("observations[", 0) != 0) throw;
+      throw InputError(file.string(), r.line_of(e.key()), e.key(), e.detail());
+    }
   }
   j["kind"] = kind;
   j["file"] = file.string();

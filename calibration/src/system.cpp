@@ -99,8 +99,23 @@ class Evaluator {
       for (auto& w : s.walls) scale_motion(w.motion, p.runs[r].motion_scale);
       scale_motion(s.geometry.base.motion, p.runs[r].motion_scale);
       Prepared prep{geometry::build_scene(s), {}};
-      for (std::size_t i = 0; i < p.observations.size(); ++i)
-        if (p.observations[i].run == r) prep.observations.push_back(i);
+      for (std::size_t i = 0; i < p.observations.size(); ++i) {
+        if (p.observations[i].run != r) continue;
+        prep.observations.push_back(i);
+        if (p.observations[i].type == ObservationType::kProfile) continue;
+        // Monitors are known only now: a section adds its named points.
+        bool found = false;
+        std::string names;
+        for (const auto& m : prep.built.scene.monitors) {
+          found = found || m.name == p.observations[i].monitor;
+          names += (names.empty() ? "" : ", ") + m.name;
+        }
+        if (!found) {
+          throw InputError(p.runs[r].scene.source.string(), 0, "observations[" + std::to_string(i) + "].monitor",
+                           "no monitor '" + p.observations[i].monitor + "' in the scene of run '" + p.runs[r].label +
+                               "' (monitors: " + names + ")");
+        }
+      }
       prepared_.push_back(std::move(prep));
     }
     for (const auto& o : p.observations) total_ += o.type == ObservationType::kResidual ? 1 : o.value.size();
@@ -363,8 +378,9 @@ void check_system_problem(const SystemProblem& p) {
     for (const auto& run : p.runs) {
       const int mi = run.scene.material_index(par.material);
       if (mi < 0 || run.scene.materials[static_cast<std::size_t>(mi)].model != "drucker_prager") {
-        throw InputError(run.scene.source.string(), 0, key + ".material",
-                         "'" + par.material + "' is not a drucker_prager material of the scene");
+        throw InputError("", 0, key + ".material",
+                         "'" + par.material + "' is not a drucker_prager material of the scene " +
+                             run.scene.source.string());
       }
     }
   }

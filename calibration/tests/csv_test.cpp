@@ -101,6 +101,24 @@ TEST(CalibFile, SystemKeysDoNotApplyToStrength) {
   EXPECT_THROW(run_calibration_file(f), InputError);
 }
 
+TEST(CalibFile, SystemParameterOfAnElasticMaterialNamesTheKey) {
+  const std::string scene = std::string(EMBANK_SOURCE_DIR) + "/tests/data/scenes/tiny.toml";
+  const auto f = write("system_bad.toml", "format_version = 1\nkind = \"system\"\n[[parameters]]\nparameter = \"c\"\n"
+                                          "material = \"soil\"\nstart = 1000.0\nlower = 0.0\nupper = 1e5\n"
+                                          "[[runs]]\nname = \"a\"\nscene = \"" + scene + "\"\n"
+                                          "[[observations]]\ntype = \"residual\"\nrun = \"a\"\nmonitor = \"top\"\n"
+                                          "value = 0.0\n");
+  try {
+    run_calibration_file(f);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "parameters[0].material");
+    EXPECT_EQ(e.file(), f.string());
+    EXPECT_EQ(e.line(), 5);  // the material key
+    EXPECT_NE(std::string(e.what()).find("drucker_prager"), std::string::npos);
+  }
+}
+
 TEST(CalibFile, DocIsCurrent) {
   // docs/calibration.md ends with the generated format; regenerate the part from
   // "# Calibration file format" on with `build/bin/embank calibrate --schema-markdown`.
