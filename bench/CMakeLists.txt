@@ -11,3 +11,8 @@ target_link_libraries(embank_bench_records PRIVATE embank_seismic benchmark::ben
 
 add_executable(embank_bench_geometry bench_geometry.cpp)
 target_link_libraries(embank_bench_geometry PRIVATE embank_geometry benchmark::benchmark embank_warnings embank_tuning)
+
+# Scenario benchmark of the system-level calibration (not Google Benchmark: one long run).
+add_executable(embank_bench_calibration bench_calibration.cpp)
+target_link_libraries(embank_bench_calibration PRIVATE embank_calibration embank_warnings embank_tuning)
+target_compile_definitions(embank_bench_calibration PRIVATE EMBANK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
