@@ -9,6 +9,6 @@ add_library(embank_calibration
   src/calib_file.cpp)
 target_include_directories(embank_calibration PUBLIC include)
 target_link_libraries(embank_calibration
-  PUBLIC embank_core embank_solver embank_geometry nlohmann_json::nlohmann_json
+  PUBLIC embank_core embank_solver embank_geometry embank_seismic nlohmann_json::nlohmann_json
   PRIVATE Ceres::ceres Eigen3::Eigen embank_warnings embank_tuning)
 add_subdirectory(tests)

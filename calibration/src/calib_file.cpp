@@ -13,6 +13,7 @@
 #include "embank/core/error.h"
 #include "embank/core/scene.h"
 #include "embank/core/schema.h"
+#include "embank/seismic/io.h"
 
 namespace embank::calibration {
 namespace {
@@ -46,14 +47,18 @@ const Section& calibration_schema() {
   static const Section kDamping{
       .doc = "Damping ratio h and frequency from a record (kind = \"damping\").",
       .entries = {
-          choice("method", "free_vibration", {"free_vibration", "transfer_function"},
+          choice("method", "free_vibration", {"free_vibration", "transfer_function", "response_spectrum"},
                  "free_vibration: a decaying record; transfer_function: |H(f)| of a base-excited "
-                 "oscillator"),
+                 "oscillator; response_spectrum: Sa(T) of `record`"),
           text("data", kRequired, "CSV file, relative to this file"),
           text("time_column", "t_s", "free_vibration: time column [s]"),
           text("value_column", "u_m", "free_vibration: response column (any unit)"),
           text("frequency_column", "f_hz", "transfer_function: frequency column [Hz]"),
           text("amplification_column", "amplification", "transfer_function: |H| column [-]"),
+          text("record", "", "response_spectrum: the input acceleration record (any format embank record reads; "
+               "relative to this file)"),
+          text("period_column", "period_s", "response_spectrum: period column [s]"),
+          text("sa_column", "sa_g", "response_spectrum: spectral acceleration column [g]"),
           real("rayleigh_f1", 0.0, ge(0.0), "Hz",
                "with rayleigh_f2 > rayleigh_f1 > 0: Rayleigh a0, a1 for the fitted h at f1, f2"),
           real("rayleigh_f2", 0.0, ge(0.0), "Hz", "see rayleigh_f1"),
@@ -185,13 +190,24 @@ json strength_command(const json& t, const std::filesystem::path& base, const Re
   return j;
 }
 
-json damping_command(const json& t, const std::filesystem::path& base) {
+json damping_command(const json& t, const std::filesystem::path& base, const Resolved& r, const std::string& src) {
   const auto file = resolve(base, t["data"]);
   json j;
   if (t["method"] == "free_vibration") {
     const auto csv = read_csv_columns(file, {t["time_column"], t["value_column"]}, 10);
     j = to_json(with_file(file, [&] { return fit_free_vibration(csv.data[0], csv.data[1]); }));
     j["points"] = csv.rows();
+  } else if (t["method"] == "response_spectrum") {
+    if (t["record"].get<std::string>().empty()) {
+      throw InputError(src, r.line_of("damping"), "damping.record", "method = \"response_spectrum\" needs the input record");
+    }
+    const auto rec = seismic::read_record(resolve(base, t["record"]));
+    const auto csv = read_csv_columns(file, {t["period_column"], t["sa_column"]}, 2);
+    std::vector<double> sa = csv.data[1];
+    for (auto& v : sa) v *= seismic::kStandardGravity;
+    j = to_json(with_file(file, [&] { return fit_response_spectrum(rec, csv.data[0], sa); }));
+    j["points"] = csv.rows();
+    j["record"] = resolve(base, t["record"]).string();
   } else {
     const auto csv = read_csv_columns(file, {t["frequency_column"], t["amplification_column"]}, 4);
     j = to_json(with_file(file, [&] { return fit_transfer_function(csv.data[0], csv.data[1]); }));
@@ -307,7 +323,7 @@ json run_calibration_file(const std::filesystem::path& file, const CalibrateOver
   if (kind == "strength") {
     j = strength_command(v["strength"], base, r, file.string());
   } else if (kind == "damping") {
-    j = damping_command(v["damping"], base);
+    j = damping_command(v["damping"], base, r, file.string());
   } else {
     const auto problem = system_problem(v, base, r, file.string());
     SystemOptions o;

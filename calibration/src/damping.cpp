@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 
 #include "embank/core/error.h"
+#include "embank/seismic/spectrum.h"
 #include "fit_util.h"
 
 namespace embank::calibration {
@@ -38,6 +39,20 @@ struct TransferResidual {
     const T rr = f / x[1];
     const T d = 2.0 * x[0] * rr;
     r[0] = a - sqrt((1.0 + d * d) / ((1.0 - rr * rr) * (1.0 - rr * rr) + d * d));
+    return true;
+  }
+};
+
+/// x = {h}: every period's relative residual at once (one spectrum per evaluation).
+struct SpectrumResidual {
+  const seismic::Record* record;
+  std::vector<double> periods, sa;
+  bool operator()(const double* x, double* r) const {
+    seismic::SpectrumOptions o;
+    o.damping = x[0];
+    o.periods = periods;
+    const auto s = seismic::response_spectrum(*record, o);
+    for (std::size_t i = 0; i < periods.size(); ++i) r[i] = (s.sa_mps2[i] - sa[i]) / sa[i];
     return true;
   }
 };
@@ -140,6 +155,47 @@ FitResult fit_free_vibration(const std::vector<double>& t_in, const std::vector<
       out.warnings.push_back("ill-conditioned: h and f are correlated beyond 0.95");
     }
   }
+  return out;
+}
+
+FitResult fit_response_spectrum(const seismic::Record& record, const std::vector<double>& periods,
+                                const std::vector<double>& sa) {
+  const std::size_t n = periods.size();
+  if (n != sa.size() || n < 2) throw InputError("", 0, "data", "a response-spectrum fit needs at least 2 periods");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(periods[i] > 0.0)) throw InputError("", 0, "data", "periods must be > 0 (point " + std::to_string(i + 1) + ")");
+    if (!(sa[i] > 0.0)) throw InputError("", 0, "data", "Sa must be > 0 (point " + std::to_string(i + 1) + ")");
+  }
+  if (record.size() < 2) throw InputError("", 0, "record", "the input record is empty");
+  // Start: the best of a coarse scan of h, so that the local fit starts in the right valley.
+  auto* functor = new SpectrumResidual{&record, periods, sa};
+  double x[1] = {0.05}, best = INFINITY;
+  std::vector<double> r(n);
+  for (double h : {0.01, 0.02, 0.035, 0.05, 0.075, 0.1, 0.15, 0.2, 0.3}) {
+    (*functor)(&h, r.data());
+    double c = 0.0;
+    for (double v : r) c += v * v;
+    if (c < best) {
+      best = c;
+      x[0] = h;
+    }
+  }
+  FitResult out;
+  out.names = {"h"};
+  out.start = {x[0]};
+  ceres::NumericDiffOptions nd;
+  nd.relative_step_size = 1e-3;
+  auto* cost = new ceres::NumericDiffCostFunction<SpectrumResidual, ceres::CENTRAL, ceres::DYNAMIC, 1>(
+      functor, ceres::TAKE_OWNERSHIP, static_cast<int>(n), nd);
+  ceres::Problem problem;
+  problem.AddResidualBlock(cost, nullptr, x);
+  problem.SetParameterLowerBound(x, 0, 1e-4);
+  problem.SetParameterUpperBound(x, 0, 0.9);
+  ceres::Solver::Summary summary;
+  ceres::Solve(detail::solver_options(50), &problem, &summary);
+  detail::fill_summary(summary, out);
+  out.values = {x[0]};
+  detail::fill_covariance(problem, x, 1, static_cast<int>(n), summary.final_cost, out);
   return out;
 }
 

@@ -9,6 +9,8 @@
 #include "embank/calibration/damping.h"
 #include "embank/calibration/strength.h"
 #include "embank/core/error.h"
+#include "embank/seismic/spectrum.h"
+#include "embank/seismic/synth.h"
 
 namespace embank::calibration {
 namespace {
@@ -182,6 +184,30 @@ TEST(Damping, TransferFunctionRecoversHAndFn) {
   EXPECT_LT(std::abs(r.value("h") - 0.1), 3.0 * r.error("h"));
   EXPECT_LT(std::abs(r.value("f_hz") - 3.0), 3.0 * r.error("f_hz"));
   EXPECT_LT(r.error("h"), 0.01);
+}
+
+TEST(Damping, ResponseSpectrumRecoversH) {
+  // Sa of a seeded synthetic record at h = 0.07, 2 % relative scatter: h recovered within
+  // 3 standard errors and 5 %.
+  seismic::SynthOptions so;
+  so.duration_s = 10.0;
+  so.pga_g = 0.3;
+  so.seed = 3;
+  const auto rec = seismic::synthesize(so);
+  seismic::SpectrumOptions o;
+  o.damping = 0.07;
+  for (int i = 0; i < 20; ++i) o.periods.push_back(0.05 * std::pow(40.0, i / 19.0));
+  const auto spec = seismic::response_spectrum(rec, o);
+  std::mt19937 rng(4);
+  std::normal_distribution<double> g(0.0, 0.02);
+  std::vector<double> sa = spec.sa_mps2;
+  for (auto& v : sa) v *= 1.0 + g(rng);
+  const auto r = fit_response_spectrum(rec, o.periods, sa);
+  EXPECT_LT(std::abs(r.value("h") - 0.07), 3.0 * r.error("h"));
+  EXPECT_NEAR(r.value("h"), 0.07, 0.05 * 0.07);
+  EXPECT_NEAR(r.residual_sigma, 0.02, 0.01);
+  const auto exact = fit_response_spectrum(rec, o.periods, spec.sa_mps2);
+  EXPECT_NEAR(exact.value("h"), 0.07, 1e-5);
 }
 
 TEST(Damping, RayleighGivesHAtBothFrequenciesAndLessBetween) {

@@ -8,12 +8,17 @@
 //                    the absolute-acceleration transmissibility of a one-degree-of-freedom
 //                    oscillator on a moving base (Chopra, Dynamics of Structures, 3.6);
 //                    fitted parameters h, fn.
-// Both with ordinary least squares (the loss is quadratic: records have Gaussian-like noise,
+//  response spectrum the measured absolute-acceleration spectrum Sa(T) of a
+//                    record against seismic::response_spectrum of the input record with
+//                    ratio h (Nigam-Jennings); residuals relative, (Sa(T; h) - Sa_i) / Sa_i,
+//                    since spectra span orders of magnitude; fitted parameter h.
+// All with ordinary least squares (the loss is quadratic: records have Gaussian-like noise,
 // not outliers).
 
 #include <vector>
 
 #include "embank/calibration/fit.h"
+#include "embank/seismic/record.h"
 
 namespace embank::calibration {
 
@@ -24,6 +29,13 @@ FitResult fit_free_vibration(const std::vector<double>& t, const std::vector<dou
 
 /// Names "h", "f_hz" (the natural frequency fn). f > 0 increasing, amplification > 0.
 FitResult fit_transfer_function(const std::vector<double>& f_hz, const std::vector<double>& amplification);
+
+/// Name "h". `record` is the input acceleration; periods [s] > 0, sa [m/s2] > 0 the
+/// measured spectrum. The start is the best of a scan h = 0.01 ... 0.3; the Jacobian is by
+/// central differences (relative step 1e-3 in h): the spectrum is a maximum over samples,
+/// piecewise smooth in h.
+FitResult fit_response_spectrum(const seismic::Record& record, const std::vector<double>& periods_s,
+                                const std::vector<double>& sa_mps2);
 
 /// The analytic transmissibility above.
 double transmissibility(double f_hz, double fn_hz, double h);
