@@ -17,6 +17,7 @@
 #include "embank/seismic/record_commands.h"
 #include "embank/seismic/screening_commands.h"
 #include "embank/geometry/section_command.h"
+#include "calibrate_command.h"
 #include "srm_command.h"
 #include "stability_command.h"
 #include "analyse_command.h"
@@ -194,6 +195,13 @@ int main(int argc, char** argv) {
   std::string ky_from;
   newmark->add_option("--ky-from", ky_from, "Take ky from the critical circle of this scene (embank stability)")
       ->excludes("--ky");
+  // embank calibrate
+  auto* calibrate = app.add_subcommand("calibrate", "Fit c, phi and h to test data or measured response (docs/calibration.md)");
+  embank::app::CalibrateOptions calib_opt;
+  calibrate->add_option("file", calib_opt.file, "Calibration file (TOML)");
+  calibrate->add_option("--threads", calib_opt.threads, "Concurrent simulations (system level)")->check(CLI::Range(1, 1024));
+  calibrate->add_flag("--schema-markdown", calib_opt.schema_markdown, "Print the file format as Markdown");
+  calibrate->add_flag("--json", json, "One JSON object");
 
   try {
     app.parse(argc, argv);
@@ -299,6 +307,7 @@ int main(int argc, char** argv) {
     if (*stability) return print(embank::app::stability_command(stab_opt));
     if (*analyse) return print(embank::app::analyse_results(an_opt));
     if (*report_cmd) return print(embank::app::make_report(rep_opt));
+    if (*calibrate) return embank::app::calibrate_main(calib_opt, json);
     if (*section) {
       const auto report = embank::geometry::section_command(embank::load_scene(section_scene), section_opt);
       if (json) {
