@@ -185,16 +185,28 @@ def main(argv):
             axs[1].scatter(pos[~soil, 0], pos[~soil, 1], c="0.6", s=2)
             axs[1].set_title(f"after: t = {last.attrs['time']:.4g} s ({last.attrs['stage']}), {what}")
             poly = np.array(fail.get("slip_polyline_m", []))
+            # Only an arc that enters and leaves the ground is a slip surface; the axes keep to
+            # the section whatever is drawn.
+            arc = circ.get("fitted") and "entry_m" in circ and "exit_m" in circ
+            lo = np.minimum(x0.min(axis=0), pos.min(axis=0))
+            hi = np.maximum(x0.max(axis=0), pos.max(axis=0))
+            pad = 0.05 * (hi - lo).max()
             for a in axs:
                 a.set_aspect("equal")
                 if len(poly):
                     a.plot(poly[:, 0], poly[:, 1], "r.-", ms=3, lw=1, label="slip surface (band centre)")
-                if circ.get("fitted"):
-                    xs = np.linspace(circ.get("entry_m", [circ["xc_m"] - circ["r_m"]])[0],
-                                     circ.get("exit_m", [circ["xc_m"] + circ["r_m"]])[0], 200)
+                if arc:
+                    xs = np.linspace(min(circ["entry_m"][0], circ["exit_m"][0]),
+                                     max(circ["entry_m"][0], circ["exit_m"][0]), 200)
                     ys = circ["yc_m"] - np.sqrt(np.maximum(0, circ["r_m"] ** 2 - (xs - circ["xc_m"]) ** 2))
                     a.plot(xs, ys, "m--", lw=1.2, label="fitted circle")
-            if len(poly) or circ.get("fitted"):
+                a.set_xlim(lo[0] - pad, hi[0] + pad)
+                a.set_ylim(lo[1] - pad, hi[1] + pad)
+            if circ.get("fitted") and not arc:
+                circ = dict(circ, message="the fitted circle does not meet the ground on both sides: "
+                                          "no slip surface (distributed plastic strain)")
+                circ["fitted"] = False
+            if len(poly) or arc:
                 axs[0].legend(loc="lower left", fontsize=8)
             axs[1].set_xlabel("x [m]")
             parts.append(figure("section", "Section before and after", fig,
