@@ -119,9 +119,6 @@ TEST(SeismicHardCases, OneGRecord) {
 TEST(SeismicHardCases, FoundationHundredTimesStifferThanTheFill) {
   Hard h;
   h.e_found = 100.0 * h.e_fill;
-  // An elastic (rock-like) foundation: with a Drucker-Prager foundation of E = 2 GPa the
-  // geostatic stage blows up at this resolution (reported to the solver's owner).
-  h.foundation_model = "linear_elastic";
   h.shaking_s = 0.5;  // dt is 10 times smaller than in the other cases
   Simulation sim(hard_scene(h));
   EXPECT_LT(run_hard(sim), 0.02);
@@ -142,10 +139,7 @@ TEST(SeismicHardCases, WeakLooseFillFailsThroughContact) {
   h.pga_g = 0.6;
   Simulation sim(hard_scene(h));
   ASSERT_NE(sim.contact(), nullptr);
-  // No energy-balance check here: with many bonds cut the booked fracture loss goes
-  // negative (cutting raises the strain energy of the plastic state) and the dynamic
-  // stage's balance error is about 0.7 (reported to the solver's owner).
-  run_hard(sim);
+  EXPECT_LT(run_hard(sim), 0.02);
   EXPECT_GT(sim.bonds_cut(), 100u);  // the fill failed: bonds cut, contact carried it
   EXPECT_GT(-sim.monitor_displacement(0).y(), 0.01);  // the crest came down
 }
