@@ -1,8 +1,8 @@
 // The hard seismic cases of issue 6 through the public Simulation API (so they run the
 // solver's current numerics): a 1.0 g record, a foundation 100 times stiffer than the fill,
-// nu = 0.45, and a weak loose fill that fails; a small embankment of rectangles at l0 =
+// nu = 0.45, a 60 s record, and a weak loose fill that fails; a small embankment of rectangles at l0 =
 // 0.5 m through geostatic, dynamic and settle stages: no NaN, energy balance of the
-// dynamic stage within 2 % where it holds. Label slow (about 35 s on one core).
+// dynamic stage within 2 %. Label slow (about 2 min on one idle core, most of it the 60 s record).
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -122,6 +122,16 @@ TEST(SeismicHardCases, FoundationHundredTimesStifferThanTheFill) {
   h.shaking_s = 0.5;  // dt is 10 times smaller than in the other cases
   Simulation sim(hard_scene(h));
   EXPECT_LT(run_hard(sim), 0.02);
+}
+
+// A 60 s record (the long-duration case: drift, accumulated plastic strain and round-off
+// over 1.2e5 steps).
+TEST(SeismicHardCases, SixtySecondRecord) {
+  Hard h;
+  h.shaking_s = 60.0;
+  Simulation sim(hard_scene(h));
+  EXPECT_LT(run_hard(sim), 0.02);
+  EXPECT_LT(std::abs(sim.monitor_displacement(0).y()), 0.5);  // settles, does not run away
 }
 
 TEST(SeismicHardCases, PoissonRatio045) {
