@@ -87,12 +87,14 @@ constexpr std::array<Named<GeometrySource>, 3> kGeometrySources{{
     {GeometrySource::kSection, "section"},
     {GeometrySource::kFile, "file"},
 }};
-constexpr std::array<Named<SideBoundary>, 5> kSideBoundaries{{
+constexpr std::array<Named<SideBoundary>, 7> kSideBoundaries{{
     {SideBoundary::kFree, "free"},
     {SideBoundary::kFixed, "fixed"},
     {SideBoundary::kBase, "base"},
     {SideBoundary::kPeriodic, "periodic"},
     {SideBoundary::kRoller, "roller"},
+    {SideBoundary::kDashpot, "dashpot"},
+    {SideBoundary::kFreeField, "free_field"},
 }};
 constexpr std::array<Named<BermSide>, 3> kBermSides{{
     {BermSide::kBoth, "both"},
@@ -521,7 +523,13 @@ const Section& scene_schema() {
           "A lateral side of the section (the `left` or `right` curves). free: no wall; fixed: "
           "a wall layer that does not move; base: a wall layer that moves with the base; "
           "periodic: both sides periodic, needs domain.periodic_x and the domain's x extent "
-          "equal to the section's; roller: not supported yet (needs sliding contact), an error.",
+          "equal to the section's; roller: no wall, the outermost soil particle of each "
+          "lattice row is held horizontally (moving with the base) and free vertically; "
+          "dashpot: those particles are rollers in geostatic stages, then carry the static "
+          "reaction plus Lysmer-Kuhlemeyer dashpots (rho Vp normal, rho Vs tangential, per "
+          "unit area) on their velocity relative to the base; free_field: both sides, the "
+          "outermost particles of each row on the left and on the right share one horizontal "
+          "velocity (tied side columns). See docs/boundaries.md.",
       .entries = {
           choice("type", "free", names_of(kSideBoundaries), "boundary condition of the side"),
           text("material", "",
@@ -1177,12 +1185,12 @@ void check_geometry(const Scene& s, const schema::Resolved& r, const std::string
   for (const auto& [side, other, name] :
        {std::tuple{&g.left, &g.right, "left"}, std::tuple{&g.right, &g.left, "right"}}) {
     const std::string key = std::string("geometry.") + name + ".type";
-    if (side->type == SideBoundary::kRoller) {
-      throw InputError(
-          source, r.line_of(key), key,
-          "\"roller\" is not supported yet: a roller needs a wall the soil slides along "
-          "(contact without bonds), which the solver does not have; use \"fixed\" (bonded, "
-          "no motion), \"base\" (bonded, moves with the base), \"free\" or \"periodic\"");
+    if (side->type == SideBoundary::kFreeField && other->type != SideBoundary::kFreeField) {
+      const std::string other_key =
+          std::string("geometry.") + (side == &g.left ? "right" : "left") + ".type";
+      throw InputError(source, r.line_of(other_key), other_key,
+                       "must be \"free_field\" too because " + key +
+                           " = \"free_field\": the tied side columns join both sides");
     }
     if (side->type == SideBoundary::kPeriodic && other->type != SideBoundary::kPeriodic) {
       const std::string other_key =
@@ -1246,8 +1254,9 @@ constexpr const char* kMarkdownIntro =
     "are unique and are not `base`, `left` or `right`; `file` is a `.geo`, `.geo_unrolled` or\n"
     "`.msh` file that exists and needs at least one `[[geometry.zones]]` entry. A side\n"
     "`periodic` needs the other side `periodic` and `domain.periodic_x = true` (and\n"
-    "`domain.periodic_x` needs periodic sides); `roller` is refused until the solver has\n"
-    "sliding contact. What needs the section itself (its zones, curves, points and lattice) is\n"
+    "`domain.periodic_x` needs periodic sides); `free_field` needs the other side\n"
+    "`free_field` (docs/boundaries.md). What needs the section itself (its zones, curves,\n"
+    "points and lattice) is\n"
     "checked when the lattice is built (`embank section`).\n"
     "\n"
     "A motion `table` file holds two numeric columns, time [s] and value (in the unit of\n"

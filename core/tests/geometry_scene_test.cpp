@@ -422,7 +422,11 @@ TEST(GeometryScene, ValidateSceneChecksTheSameRules) {
   EXPECT_NO_THROW(validate_scene(code_built_section()));
   Scene s = code_built_section();
   s.geometry.right.type = SideBoundary::kRoller;
-  EXPECT_TRUE(invalid(s, "geometry.right.type", {"not supported yet"}));
+  EXPECT_NO_THROW(validate_scene(s));
+  s.geometry.right.type = SideBoundary::kFreeField;
+  EXPECT_TRUE(invalid(s, "geometry.left.type", {"free_field"}));
+  s.geometry.left.type = SideBoundary::kFreeField;
+  EXPECT_NO_THROW(validate_scene(s));
   s = code_built_section();
   s.geometry.section.foundation.clear();
   EXPECT_TRUE(invalid(s, "geometry.section.margin_left", {"without"}));

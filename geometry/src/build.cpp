@@ -39,7 +39,11 @@ std::string model_names(const SectionModel& m) {
          in_quotes_list(curves) + ", points " + in_quotes_list(points);
 }
 
-bool needs_curves(SideBoundary type) { return type != SideBoundary::kFree; }
+/// Sides with wall particles (or periodic images) are built along their curves; the
+/// others (free, roller, dashpot, free_field) act on the outermost soil particles.
+bool needs_curves(SideBoundary type) {
+  return type == SideBoundary::kFixed || type == SideBoundary::kBase || type == SideBoundary::kPeriodic;
+}
 
 std::string side_name(SideBoundary type) {
   switch (type) {
@@ -53,6 +57,10 @@ std::string side_name(SideBoundary type) {
       return "periodic";
     case SideBoundary::kRoller:
       return "roller";
+    case SideBoundary::kDashpot:
+      return "dashpot";
+    case SideBoundary::kFreeField:
+      return "free_field";
   }
   return "";
 }

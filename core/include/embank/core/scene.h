@@ -157,14 +157,22 @@ struct MonitorSpec {
 /// embankment section, or a gmsh file (.geo or .msh) drawn by the user.
 enum class GeometrySource { kRectangles, kSection, kFile };
 
-/// Boundary condition of a lateral side of a section. What the solver supports today:
-///  free:     no wall particles; the side is a free surface.
-///  fixed:    a layer of wall particles (bonded, at least re thick) that does not move.
-///  base:     the same layer, part of the base wall: it moves rigidly with the base.
-///  periodic: both sides periodic (domain.periodic_x, the period is the section's width).
-///  roller:   declared so that its message can say why it is refused: a sliding wall needs
-///            contact without bonds, which the solver does not have yet.
-enum class SideBoundary { kFree, kFixed, kBase, kPeriodic, kRoller };
+/// Boundary condition of a lateral side of a section (docs/boundaries.md).
+///  free:       no wall particles; the side is a free surface.
+///  fixed:      a layer of wall particles (bonded, at least re thick) that does not move.
+///  base:       the same layer, part of the base wall: it moves rigidly with the base.
+///  periodic:   both sides periodic (domain.periodic_x, the period is the section's width).
+///  roller:     no wall; the outermost soil particle of each lattice row is held
+///              horizontally (moving with the damping reference wall, the base) and free
+///              vertically, in every stage.
+///  dashpot:    no wall; those particles are rollers in geostatic stages; afterwards they
+///              carry the static horizontal reaction of the last geostatic stage plus
+///              Lysmer-Kuhlemeyer dashpots rho Vp (normal) and rho Vs (tangential) per unit
+///              area on their velocity relative to the base.
+///  free_field: both sides; the outermost soil particles of each row on the left and the
+///              right share one horizontal velocity (tied side columns).
+/// The last three also apply to a rectangles scene whose GeometrySpec sets them in code.
+enum class SideBoundary { kFree, kFixed, kBase, kPeriodic, kRoller, kDashpot, kFreeField };
 
 enum class BermSide { kLeft, kRight, kBoth };
 

@@ -163,6 +163,10 @@ class Simulation {
   std::size_t bonds_cut() const { return bonds_cut_; }
   /// The contact model, or nullptr when the scene runs none.
   const ContactModel* contact() const { return contact_.get(); }
+  /// Soil particles on roller or dashpot sides (scene.h SideBoundary), and the pairs of
+  /// tied particles of free_field sides (left, right); both empty for other sides.
+  std::size_t side_particle_count() const { return side_.size(); }
+  const std::vector<std::pair<std::size_t, std::size_t>>& tied_pairs() const { return tied_; }
 
   /// Monitor k at history_time(): displacement relative to the damping reference wall (the
   /// base; x - x_ref minus the base's displacement since the stage that set x_ref), centred
@@ -197,6 +201,12 @@ class Simulation {
   void check_state(std::int64_t first_bad) const;
   double gravity_work() const;
   void build_materials();
+  void build_sides();
+  /// Before the update: replaces the x (dashpot: and y) force of side particles so that
+  /// the update gives the side's motion (docs/boundaries.md).
+  void apply_sides(bool geostatic, const Vec2& ref_v_old, const Vec2& ref_acc);
+  /// After the update: work of the side reactions in the step [J/m].
+  double side_work(double dt) const;
   const PlasticState* plastic_ptr() const;
   double plastic_dissipation() const;
 
@@ -221,6 +231,17 @@ class Simulation {
     double f_static = 0.0;  ///< x force of the soil on the wall at the end of the last geostatic stage
   };
   std::vector<Compliant> compliant_;  ///< empty unless a wall is compliant
+  /// A soil particle of a roller or dashpot side.
+  struct SideParticle {
+    std::size_t i = 0;
+    bool dashpot = false;
+    double cn = 0.0, ct = 0.0;  ///< dashpot rho Vp A, rho Vs A [N s/m per m]
+    double f_static = 0.0;      ///< x reaction at the end of the last geostatic stage [N/m]
+    Vec2 reaction = Vec2::Zero();  ///< force added by the side in the last step [N/m]
+    Vec2 v_old = Vec2::Zero();     ///< velocity at n - 1/2 of the last step
+  };
+  std::vector<SideParticle> side_;  ///< empty unless a side is roller or dashpot
+  std::vector<std::pair<std::size_t, std::size_t>> tied_;  ///< free_field (left, right)
   std::vector<std::size_t> wall_particles_;
   std::vector<MonitorPoint> monitors_;
   std::vector<Vec2> monitor_v_prev_, monitor_acc_;
