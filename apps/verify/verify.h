@@ -42,6 +42,8 @@ const std::vector<Case>& all_cases();
 std::vector<Case> plastic_cases();
 /// The seismic cases of issue 6 (verify_seismic.cpp), part of all_cases().
 std::vector<Case> seismic_cases();
+/// The lateral-boundary cases (verify_boundaries.cpp), part of all_cases().
+std::vector<Case> boundary_cases();
 
 /// Error measure: relative to the reference, or absolute when the reference is 0.
 double relative_error(double value, double reference);

@@ -422,6 +422,7 @@ const std::vector<Case>& all_cases() {
                  "(validation.md 7, docs/stability.md)",
                  run_bishop});
     for (auto& p : seismic_cases()) c.push_back(std::move(p));
+    for (auto& p : boundary_cases()) c.push_back(std::move(p));
     return c;
   }();
   return cases;
