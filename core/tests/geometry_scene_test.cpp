@@ -285,10 +285,19 @@ TEST(GeometryScene, BodiesAndGeometry) {
 }
 
 TEST(GeometryScene, SideBoundaries) {
-  EXPECT_TRUE(edit_fails(
-      "left = { type = \"fixed\", material = \"foundation\" }", "left = { type = \"roller\" }",
-      "geometry.left.type",
-      {"\"roller\" is not supported yet", "contact without bonds", "\"fixed\"", "\"periodic\""}));
+  // roller and dashpot are one-sided; free_field joins both sides, like periodic.
+  for (const char* type : {"roller", "dashpot"}) {
+    const Scene s = parse(replace_line(levee(), "left = { type = \"fixed\", material = \"foundation\" }",
+                                       std::string("left = { type = \"") + type + "\" }")
+                              .text);
+    EXPECT_EQ(s.geometry.left.type, std::string(type) == "roller" ? SideBoundary::kRoller : SideBoundary::kDashpot);
+  }
+  EXPECT_TRUE(
+      text_fails(replace_line(levee(), "left = { type = \"fixed\", material = \"foundation\" }",
+                              "left = { type = \"free_field\" }")
+                     .text,
+                 19, "geometry.right.type",
+                 {"must be \"free_field\" too because geometry.left.type = \"free_field\""}));
   EXPECT_TRUE(
       text_fails(replace_line(levee(), "left = { type = \"fixed\", material = \"foundation\" }",
                               "left = { type = \"periodic\" }")
@@ -298,7 +307,8 @@ TEST(GeometryScene, SideBoundaries) {
   EXPECT_TRUE(
       edit_fails("left = { type = \"fixed\", material = \"foundation\" }",
                  "left = { type = \"sliding\" }", "geometry.left.type",
-                 {"expected one of \"free\", \"fixed\", \"base\", \"periodic\", \"roller\""}));
+                 {"expected one of \"free\", \"fixed\", \"base\", \"periodic\", \"roller\", \"dashpot\", "
+                  "\"free_field\""}));
 }
 
 TEST(GeometryScene, PeriodicSidesNeedAPeriodicDomain) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -197,6 +198,37 @@ TEST(BuildScene, SideBoundaries) {
   for (std::size_t k = 0; k < gl.lattice.size(); ++k) {
     if (gl.lattice.wall[k] == 1) {
       EXPECT_LT(gl.lattice.position[k][0], -6.0);
+    }
+  }
+}
+
+TEST(BuildScene, SoilParticleSidesAddNoWalls) {
+  // roller, dashpot and free_field act on the outermost soil particles: the lattice and
+  // the walls are those of free sides, and the solver finds one side particle (or one
+  // tied pair) per lattice row of the foundation (docs/boundaries.md).
+  Scene scene = load_scene(scenes() / "levee" / "levee.toml");
+  scene.lattice.l0 *= 2.0;  // coarser, for time
+  const BuiltScene free = build_scene(scene);
+  std::set<long long> rows;
+  double x_lo = 1e9;
+  for (std::size_t k = 0; k < free.lattice.size(); ++k)
+    if (free.lattice.kind[k] == 0) x_lo = std::min(x_lo, free.lattice.position[k][0]);
+  for (std::size_t k = 0; k < free.lattice.size(); ++k)
+    if (free.lattice.kind[k] == 0 && free.lattice.position[k][0] < x_lo + 0.75 * scene.lattice.l0)
+      rows.insert(std::llround(free.lattice.position[k][1] * 1e6));
+  EXPECT_GT(rows.size(), 4u);
+  for (const SideBoundary type : {SideBoundary::kRoller, SideBoundary::kDashpot, SideBoundary::kFreeField}) {
+    scene.geometry.left.type = scene.geometry.right.type = type;
+    const BuiltScene b = build_scene(scene);
+    EXPECT_EQ(b.lattice.size(), free.lattice.size());
+    EXPECT_EQ(b.scene.walls.size(), free.scene.walls.size());
+    solver::Simulation sim(b.scene, b.lattice);
+    if (type == SideBoundary::kFreeField) {
+      EXPECT_EQ(sim.side_particle_count(), 0u);
+      EXPECT_EQ(sim.tied_pairs().size(), rows.size());
+    } else {
+      EXPECT_EQ(sim.side_particle_count(), 2 * rows.size());
+      EXPECT_TRUE(sim.tied_pairs().empty());
     }
   }
 }

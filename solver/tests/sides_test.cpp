@@ -168,6 +168,44 @@ TEST(Sides, DashpotSidesDoNotCreepAfterTheGeostaticStage) {
   EXPECT_LT(ux, 1e-6) << "max |u_x| after 1 s with no input: " << ux << " m";
 }
 
+TEST(Sides, RollerSidesMoveHorizontallyWithTheShakenBase) {
+  MotionSpec m;
+  m.type = MotionType::kRicker;
+  m.amplitude = 2.0;
+  m.frequency = 5.0;
+  m.t0 = 0.25;
+  Scene s = layer(0.25, -2.0, 2.0, 3.0, SideBoundary::kRoller, m);
+  s.physics.gravity = {0.0, 0.0};
+  s.damping.ratio = 0.05;
+  s.damping.f1 = 2.0;
+  s.damping.f2 = 20.0;
+  Simulation sim(s);
+  const ParticleSet& ps = sim.particles();
+  double x_lo = 1e9, x_hi = -1e9;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (!ps.is_soil(i)) continue;
+    x_lo = std::min(x_lo, ps.x0[i].x());
+    x_hi = std::max(x_hi, ps.x0[i].x());
+  }
+  sim.begin_stage("dynamic");
+  const auto n = static_cast<int>(std::ceil(0.6 / sim.time_step().dt));
+  double off = 0.0, base_peak = 0.0, moved_vertically = 0.0;
+  for (int k = 0; k < n; ++k) {
+    sim.step(false, false);
+    // The wall's displacement at n + 1, where the particles are.
+    const double base = sim.base_displacement().x() + sim.time_step().dt * sim.base_velocity().x();
+    base_peak = std::max(base_peak, std::abs(base));
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      if (!ps.is_soil(i) || (ps.x0[i].x() > x_lo + 0.75 * 0.25 && ps.x0[i].x() < x_hi - 0.75 * 0.25)) continue;
+      off = std::max(off, std::abs(ps.x[i].x() - ps.x0[i].x() - base));
+      moved_vertically = std::max(moved_vertically, std::abs(ps.x[i].y() - ps.x0[i].y()));
+    }
+  }
+  EXPECT_GT(base_peak, 1e-3);
+  EXPECT_LT(off, 1e-9 * base_peak) << "side off the base by " << off << " m";
+  EXPECT_GT(moved_vertically, 1e-8);  // free vertically (Poisson coupling near the corners)
+}
+
 /// Energy left in a free layer (no base) after a horizontal velocity pulse in its middle
 /// has had time to cross to both sides three times.
 double energy_left_after_lateral_pulse(SideBoundary side) {
@@ -186,6 +224,8 @@ double energy_left_after_lateral_pulse(SideBoundary side) {
   const double e0 = sim.energy().kinetic;
   const auto n = static_cast<int>(std::ceil(3.0 * 6.0 / vp / sim.time_step().dt));
   for (int k = 0; k < n; ++k) sim.step(false, k + 1 == n);
+  // The dashpots' work is booked as work of the boundaries.
+  EXPECT_LT(sim.energy().balance_error(), 0.02) << "work " << sim.energy().work_walls;
   return (sim.energy().kinetic + sim.energy().strain) / e0;
 }
 
@@ -228,12 +268,13 @@ double surface_spread(SideBoundary side, std::size_t* tied = nullptr) {
   const auto n = static_cast<int>(std::ceil(1.5 / sim.time_step().dt));
   double spread = 0.0, peak = 0.0;
   for (int k = 0; k < n; ++k) {
-    sim.step(false, false);
+    sim.step(false, k + 1 == n);
     const double base = sim.base_displacement().x();
     const double u0 = ps.x[centre].x() - ps.x0[centre].x() - base;
     peak = std::max(peak, std::abs(u0));
     for (std::size_t i : top) spread = std::max(spread, std::abs(ps.x[i].x() - ps.x0[i].x() - base - u0));
   }
+  EXPECT_LT(sim.energy().balance_error(), 0.02);
   return spread / peak;
 }
 
