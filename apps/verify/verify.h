@@ -44,6 +44,8 @@ std::vector<Case> plastic_cases();
 std::vector<Case> seismic_cases();
 /// The calibration twin experiment (verify_calib.cpp), part of all_cases().
 std::vector<Case> calibration_cases();
+/// The lateral-boundary cases (verify_boundaries.cpp), part of all_cases().
+std::vector<Case> boundary_cases();
 
 /// Error measure: relative to the reference, or absolute when the reference is 0.
 double relative_error(double value, double reference);
