@@ -1,11 +1,13 @@
 #include "calibrate_command.h"
 
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "embank/calibration/calib_file.h"
 #include "embank/core/error.h"
+#include "report_command.h"
 
 namespace embank::app {
 
@@ -62,13 +64,49 @@ std::string calibrate_text(const nlohmann::json& r) {
   return s.str();
 }
 
+void write_calibration_outputs(const CalibrateOptions& opt, nlohmann::json& report) {
+  if (opt.output_dir.empty()) {
+    report.erase("plot");
+    return;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(opt.output_dir, ec);
+  if (ec) throw InputError(opt.output_dir.string(), 0, "-o", "cannot create the output directory: " + ec.message());
+  const auto json_path = opt.output_dir / "calibration.json";
+  const auto html_path = opt.output_dir / "calibration.html";
+  {
+    const auto tmp = json_path.string() + ".tmp";
+    std::ofstream f(tmp);
+    f << report.dump(1) << "\n";
+    f.close();
+    if (!f) throw RunError("cannot write " + json_path.string());
+    std::filesystem::rename(tmp, json_path);
+  }
+  report.erase("plot");
+  report["calibration_json"] = json_path.string();
+  if (opt.no_report) {
+    report["report"] = nullptr;
+    return;
+  }
+  try {
+    make_calibration_report(json_path, html_path);
+    report["report"] = html_path.string();
+    std::fprintf(stderr, "report: %s\n", html_path.string().c_str());
+  } catch (const RunError& e) {
+    report["report"] = nullptr;
+    report["report_error"] = e.what();
+    std::fprintf(stderr, "embank calibrate: warning: no report: %s\n", e.what());
+  }
+}
+
 int calibrate_main(const CalibrateOptions& opt, bool json) {
   if (opt.schema_markdown) {
     std::cout << calibration::calibration_schema_markdown();
     return 0;
   }
   if (opt.file.empty()) throw InputError("", 0, "calibrate", "name a calibration FILE (or --schema-markdown)");
-  const auto report = run_calibrate(opt);
+  auto report = run_calibrate(opt);
+  write_calibration_outputs(opt, report);
   if (json) {
     std::cout << report.dump() << std::endl;
   } else {

@@ -201,6 +201,8 @@ int main(int argc, char** argv) {
   calibrate->add_option("file", calib_opt.file, "Calibration file (TOML)");
   calibrate->add_option("--threads", calib_opt.threads, "Concurrent simulations (system level)")->check(CLI::Range(1, 1024));
   calibrate->add_flag("--schema-markdown", calib_opt.schema_markdown, "Print the file format as Markdown");
+  calibrate->add_option("-o,--output", calib_opt.output_dir, "Write DIR/calibration.json and DIR/calibration.html");
+  calibrate->add_flag("--no-report", calib_opt.no_report, "With -o: no calibration.html");
   calibrate->add_flag("--json", json, "One JSON object");
 
   try {

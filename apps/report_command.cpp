@@ -33,6 +33,24 @@ bool has_modules(const std::string& py) {
   return std::system(cmd.c_str()) == 0;
 }
 
+std::filesystem::path report_script() {
+  std::filesystem::path script = std::filesystem::path(EMBANK_SOURCE_DIR) / "postproc/report/embank_report.py";
+  if (const char* env = std::getenv("EMBANK_REPORT_SCRIPT"); env && *env) script = env;
+  if (!std::filesystem::exists(script)) throw RunError("report script not found: " + script.string());
+  return script;
+}
+
+void run_script(const std::vector<std::string>& args, const std::filesystem::path& script) {
+  std::string cmd;
+  for (const std::string& a : args) {
+    if (!cmd.empty()) cmd.push_back(' ');
+    cmd.append(quote(a));
+  }
+  cmd += " 1>&2";  // the script's output goes to stderr: stdout is the command's JSON
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) throw RunError("the report script failed (" + script.string() + ", exit status " + std::to_string(rc) + ")");
+}
+
 }  // namespace
 
 std::string find_report_python() {
@@ -55,9 +73,7 @@ std::string find_report_python() {
 nlohmann::json make_report(const ReportOptions& opt) {
   const std::filesystem::path out =
       opt.output.empty() ? opt.results.parent_path() / "report.html" : opt.output;
-  std::filesystem::path script = std::filesystem::path(EMBANK_SOURCE_DIR) / "postproc/report/embank_report.py";
-  if (const char* env = std::getenv("EMBANK_REPORT_SCRIPT"); env && *env) script = env;
-  if (!std::filesystem::exists(script)) throw RunError("report script not found: " + script.string());
+  const auto script = report_script();
   const std::string py = find_report_python();
   AnalyseOptions ao;
   ao.results = opt.results;
@@ -67,15 +83,14 @@ nlohmann::json make_report(const ReportOptions& opt) {
   const auto summary = opt.results.parent_path() / "summary.json";
   std::vector<std::string> args{py, script.string(), opt.results.string(), analysis.string(), out.string()};
   if (std::filesystem::exists(summary)) args.push_back(summary.string());
-  std::string cmd;
-  for (const std::string& a : args) {
-    if (!cmd.empty()) cmd.push_back(' ');
-    cmd.append(quote(a));
-  }
-  cmd += " 1>&2";  // the script's output goes to stderr: stdout is the command's JSON
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) throw RunError("the report script failed (" + script.string() + ", exit status " + std::to_string(rc) + ")");
+  run_script(args, script);
   return {{"report", out.string()}, {"analysis", analysis.string()}, {"python", py}, {"script", script.string()}};
+}
+
+void make_calibration_report(const std::filesystem::path& calibration, const std::filesystem::path& html) {
+  const auto script = report_script();
+  const std::string py = find_report_python();
+  run_script({py, script.string(), "--calibration", calibration.string(), html.string()}, script);
 }
 
 }  // namespace embank::app

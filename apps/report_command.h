@@ -25,6 +25,11 @@ struct ReportOptions {
 /// {"report", "analysis", "python", "script"}.
 nlohmann::json make_report(const ReportOptions& opt);
 
+/// `embank calibrate CALIB.toml -o DIR`: the calibration page `html` of the calibration.json
+/// `calibration` (embank_report.py --calibration, same interpreter and script lookup as
+/// make_report). Throws RunError when no interpreter is found or the script fails.
+void make_calibration_report(const std::filesystem::path& calibration, const std::filesystem::path& html);
+
 /// The first interpreter that imports matplotlib, h5py and numpy; throws RunError if none.
 std::string find_report_python();
 

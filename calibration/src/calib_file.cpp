@@ -8,6 +8,7 @@
 
 #include "embank/calibration/csv.h"
 #include "embank/calibration/damping.h"
+#include "embank/calibration/plot_data.h"
 #include "embank/calibration/strength.h"
 #include "embank/calibration/system.h"
 #include "embank/core/error.h"
@@ -187,6 +188,7 @@ json strength_command(const json& t, const std::filesystem::path& base, const Re
   json j = to_json(res, o);
   j["data"] = file.string();
   j["points"] = csv.rows();
+  j["plot"] = strength_plot(csv.data[0], csv.data[1], res, o.test);
   return j;
 }
 
@@ -195,8 +197,10 @@ json damping_command(const json& t, const std::filesystem::path& base, const Res
   json j;
   if (t["method"] == "free_vibration") {
     const auto csv = read_csv_columns(file, {t["time_column"], t["value_column"]}, 10);
-    j = to_json(with_file(file, [&] { return fit_free_vibration(csv.data[0], csv.data[1]); }));
+    const auto fit = with_file(file, [&] { return fit_free_vibration(csv.data[0], csv.data[1]); });
+    j = to_json(fit);
     j["points"] = csv.rows();
+    j["plot"] = free_vibration_plot(csv.data[0], csv.data[1], fit);
   } else if (t["method"] == "response_spectrum") {
     if (t["record"].get<std::string>().empty()) {
       throw InputError(src, r.line_of("damping"), "damping.record", "method = \"response_spectrum\" needs the input record");
@@ -205,13 +209,17 @@ json damping_command(const json& t, const std::filesystem::path& base, const Res
     const auto csv = read_csv_columns(file, {t["period_column"], t["sa_column"]}, 2);
     std::vector<double> sa = csv.data[1];
     for (auto& v : sa) v *= seismic::kStandardGravity;
-    j = to_json(with_file(file, [&] { return fit_response_spectrum(rec, csv.data[0], sa); }));
+    const auto fit = with_file(file, [&] { return fit_response_spectrum(rec, csv.data[0], sa); });
+    j = to_json(fit);
     j["points"] = csv.rows();
+    j["plot"] = response_spectrum_plot(rec, csv.data[0], sa, fit);
     j["record"] = resolve(base, t["record"]).string();
   } else {
     const auto csv = read_csv_columns(file, {t["frequency_column"], t["amplification_column"]}, 4);
-    j = to_json(with_file(file, [&] { return fit_transfer_function(csv.data[0], csv.data[1]); }));
+    const auto fit = with_file(file, [&] { return fit_transfer_function(csv.data[0], csv.data[1]); });
+    j = to_json(fit);
     j["points"] = csv.rows();
+    j["plot"] = transfer_function_plot(csv.data[0], csv.data[1], fit);
   }
   j["method"] = t["method"];
   j["data"] = file.string();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/Dense>
@@ -20,12 +21,7 @@ struct DecayResidual {
   double t, y;
   template <typename T>
   bool operator()(const T* const x, T* r) const {
-    using std::cos;
-    using std::exp;
-    using std::sqrt;
-    const T w = kTwoPi * x[1];
-    const T wd = w * sqrt(1.0 - x[0] * x[0]);
-    r[0] = y - (x[2] * exp(-x[0] * w * t) * cos(wd * t + x[3]) + x[4]);
+    r[0] = y - free_vibration_response(t, x);
     return true;
   }
 };
@@ -129,6 +125,9 @@ FitResult fit_free_vibration(const std::vector<double>& t_in, const std::vector<
   FitResult out;
   out.names = {"h", "f_hz", "amplitude", "phase_rad", "offset"};
   out.start.assign(x, x + 5);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  out.lower = {0.0, 1e-9, -kInf, -kInf, -kInf};  // the bounds set below
+  out.upper = {0.99, kInf, kInf, kInf, kInf};
   ceres::Problem problem;
   for (std::size_t i = 0; i < n; ++i) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DecayResidual, 1, 5>(new DecayResidual{t[i], y[i]}),
@@ -183,6 +182,8 @@ FitResult fit_response_spectrum(const seismic::Record& record, const std::vector
   FitResult out;
   out.names = {"h"};
   out.start = {x[0]};
+  out.lower = {1e-4};  // the bounds set below
+  out.upper = {0.9};
   ceres::NumericDiffOptions nd;
   nd.relative_step_size = 1e-3;
   auto* cost = new ceres::NumericDiffCostFunction<SpectrumResidual, ceres::CENTRAL, ceres::DYNAMIC, 1>(
@@ -222,6 +223,8 @@ FitResult fit_transfer_function(const std::vector<double>& f, const std::vector<
   FitResult out;
   out.names = {"h", "f_hz"};
   out.start = {x[0], x[1]};
+  out.lower = {1e-6, 1e-9};  // the bounds set below
+  out.upper = {0.99, std::numeric_limits<double>::infinity()};
   ceres::Problem problem;
   for (std::size_t i = 0; i < n; ++i) {
     problem.AddResidualBlock(

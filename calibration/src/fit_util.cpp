@@ -29,6 +29,11 @@ nlohmann::json to_json(const FitResult& r) {
     if (k < r.start.size()) j["start"][r.names[k]] = r.start[k];
     if (k < r.std_error.size()) j["std_error"][r.names[k]] = r.std_error[k];
   }
+  j["bounds"] = nlohmann::json::object();
+  for (std::size_t k = 0; k < r.names.size() && k < r.lower.size() && k < r.upper.size(); ++k) {
+    auto side = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    j["bounds"][r.names[k]] = {side(r.lower[k]), side(r.upper[k])};
+  }
   j["parameter_order"] = r.names;
   j["correlation"] = r.correlation;
   j["cost_initial"] = r.cost_initial;

@@ -19,16 +19,7 @@ struct StrengthResidual {
   StrengthTest test;
   template <typename T>
   bool operator()(const T* const p, T* r) const {
-    using std::sin;
-    using std::sqrt;
-    using std::tan;
-    const T c = p[0], phi = p[1] * kDeg;
-    if (test == StrengthTest::kDirectShear) {
-      r[0] = y - (c + x * tan(phi));
-    } else {
-      const T kp = (1.0 + sin(phi)) / (1.0 - sin(phi));
-      r[0] = y - (x * kp + 2.0 * c * sqrt(kp));
-    }
+    r[0] = y - mohr_coulomb_failure(test, x, p[0], p[1]);
     return true;
   }
 };
@@ -113,6 +104,8 @@ StrengthResult fit_strength(const std::vector<double>& x, const std::vector<doub
   problem.SetParameterUpperBound(p, 1, opt.phi_max_deg);
   out.fit.names = {"c_pa", "phi_deg"};
   out.fit.start = {p[0], p[1]};
+  out.fit.lower = {opt.c_min_pa, opt.phi_min_deg};
+  out.fit.upper = {opt.c_max_pa, opt.phi_max_deg};
   ceres::Solver::Summary summary;
   ceres::Solve(detail::solver_options(), &problem, &summary);
   detail::fill_summary(summary, out.fit);

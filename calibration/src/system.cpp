@@ -443,6 +443,10 @@ SystemResult calibrate_system(const SystemProblem& problem, const SystemOptions&
     FitResult fit;
     fit.names = names;
     fit.start = x;
+    for (const auto& par : problem.parameters) {
+      fit.lower.push_back(par.lower);
+      fit.upper.push_back(par.upper);
+    }
     if (s == 0) before = cost->simulate_cached({x})[0];
     ceres::Solver::Summary summary;
     ceres::Solve(so, &cp, &summary);

@@ -2,10 +2,12 @@
 """One self-contained HTML report of an embank results file.
 
 Usage: embank_report.py RESULTS.h5 ANALYSIS.json OUT.html [SUMMARY.json]
+       embank_report.py --calibration CALIBRATION.json OUT.html
 
 Called by `embank report` and at the end of `embank run` (apps/report_command.cpp), which
-first write ANALYSIS.json (`embank analyse`). Figures are made with matplotlib (Agg) and
-embedded as base64 PNG; the page loads nothing from the network. Whatever the file does
+first write ANALYSIS.json (`embank analyse`); with --calibration by `embank calibrate -o DIR`
+(apps/calibrate_command.cpp), which writes CALIBRATION.json (docs/calibration.md). Figures
+are made with matplotlib (Agg) and embedded as base64 PNG; the page loads nothing from the network. Whatever the file does
 not hold (a killed run, no plastic strain, no base motion) is said in the page instead of
 drawn. Needs numpy, h5py and matplotlib (Debian: python3-numpy python3-h5py
 python3-matplotlib).
@@ -73,6 +75,18 @@ def flatten(obj, prefix=""):
         yield prefix, obj
 
 
+def write_page(outpath, title, parts):
+    page = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>" + esc(title) + "</title><style>"
+            "body{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}"
+            "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;padding:2px 6px;"
+            "font-size:90%}.warn{background:#fee;padding:0.5em}img{max-width:100%}"
+            "</style></head><body>\n" + "".join(parts) + "</body></html>\n")
+    tmp = outpath + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as out:
+        out.write(page)
+    os.replace(tmp, outpath)
+
+
 def snapshots(f):
     if "snapshots" not in f:
         return []
@@ -80,6 +94,11 @@ def snapshots(f):
 
 
 def main(argv):
+    if len(argv) >= 2 and argv[1] == "--calibration":
+        if len(argv) < 4:
+            print(__doc__, file=sys.stderr)
+            return 2
+        return calibration_report(argv[2], argv[3])
     if len(argv) < 4:
         print(__doc__, file=sys.stderr)
         return 2
@@ -346,15 +365,214 @@ def main(argv):
             a.grid(alpha=0.3)
             parts.append(figure("energy", "Energy", fig, "histories/energy"))
 
-    page = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>embank report</title><style>"
-            "body{font-family:sans-serif;max-width:1000px;margin:auto;padding:1em}"
-            "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;padding:2px 6px;"
-            "font-size:90%}.warn{background:#fee;padding:0.5em}img{max-width:100%}"
-            "</style></head><body>\n" + "".join(parts) + "</body></html>\n")
-    tmp = outpath + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as out:
-        out.write(page)
-    os.replace(tmp, outpath)
+    write_page(outpath, "embank report", parts)
+    return 0
+
+# ---------------------------------------------------------------- calibration report
+
+def fmt(v):
+    return "" if v is None else num(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
+
+
+def observed_vs_fitted_figure(fid, title, measured, before, after, unit, caption):
+    """Two panels, before (start) and after (optimum): simulated against measured, 1:1 line."""
+    measured, before, after = (np.asarray(v, dtype=float) for v in (measured, before, after))
+    fig, axs = plt.subplots(1, 2, figsize=(9, 4), sharex=True, sharey=True)
+    allv = np.concatenate([measured, before, after])
+    allv = allv[np.isfinite(allv)]
+    lo, hi = (allv.min(), allv.max()) if allv.size else (0.0, 1.0)
+    pad = 0.05 * (hi - lo if hi > lo else max(abs(hi), 1.0))
+    for a, sim, name, col in ((axs[0], before, "before (start)", "tab:orange"), (axs[1], after, "after (optimum)",
+                                                                                   "tab:blue")):
+        a.plot([lo - pad, hi + pad], [lo - pad, hi + pad], "k-", lw=0.8, label="1:1")
+        a.plot(measured, sim, "o", ms=4, color=col, label=name)
+        rms = float(np.sqrt(np.mean((sim - measured) ** 2))) if measured.size else float("nan")
+        a.set_title(f"{name}: rms {rms:.4g} {unit}", fontsize=9)
+        a.set_xlabel(f"measured [{unit}]")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8, loc="upper left")
+    axs[0].set_ylabel(f"fitted model [{unit}]")
+    return figure(fid, title, fig, caption)
+
+
+def element_figures(r, plot):
+    parts = []
+    kind = plot["kind"]
+    x = np.asarray(plot["x"], dtype=float)
+    y = np.asarray(plot["measured"], dtype=float)
+    cur = plot["curve"]
+    xl = f"{plot['x_name']} [{plot['x_unit']}]"
+    yl = f"{plot['y_name']} [{plot['y_unit']}]"
+    fig, a = plt.subplots(figsize=(8, 4.5))
+    if "band_low" in cur:
+        a.fill_between(cur["x"], cur["band_low"], cur["band_high"], color="tab:blue", alpha=0.2,
+                       label=f"{100 * plot['band_level']:.0f} % confidence band of the fitted line")
+    a.plot(cur["x"], cur["start"], "--", color="tab:orange", lw=1.2, label="before (start)")
+    a.plot(cur["x"], cur["fitted"], "-", color="tab:blue", lw=1.5, label="after (optimum)")
+    if kind == "free_vibration":
+        a.plot(x, y, ".", color="k", ms=3, label="measured")
+    else:
+        a.plot(x, y, "o", color="k", ms=5, mfc="none", label="measured")
+    if plot.get("x_log"):
+        a.set_xscale("log")
+    if plot.get("y_log"):
+        a.set_yscale("log")
+    a.set_xlabel(xl)
+    a.set_ylabel(yl)
+    a.grid(alpha=0.3, which="both")
+    a.legend(fontsize=8)
+    what = {"strength": "Mohr-Coulomb failure line and the failure points",
+            "free_vibration": "free-vibration record and the decaying-oscillation model",
+            "transfer_function": "measured transfer function and the SDOF transmissibility",
+            "response_spectrum": "measured response spectrum and the spectrum of the input record"}[kind]
+    cap = "dashed: the model at the starting point; solid: at the optimum."
+    if "band_low" in cur:
+        cap += (f" Band: fitted value +- {plot['band_z']:.3g} standard deviations by the delta method from the "
+                "parameter covariance.")
+    parts.append(figure("fit", what[0].upper() + what[1:], fig, cap))
+    parts.append(observed_vs_fitted_figure("observed", "Observed against fitted, before and after", y,
+                                           plot["start_at_data"], plot["fitted_at_data"], plot["y_unit"],
+                                           "each measured point against the model at its "
+                                           f"{plot['x_name']}; points on the 1:1 line are fitted exactly."))
+    fig, a = plt.subplots(figsize=(8, 3.5))
+    a.axhline(0, color="k", lw=0.8)
+    a.plot(x, y - np.asarray(plot["start_at_data"]), "x", color="tab:orange", ms=4, label="before (start)")
+    a.plot(x, y - np.asarray(plot["fitted_at_data"]), "o", color="tab:blue", ms=3, label="after (optimum)")
+    if plot.get("x_log"):
+        a.set_xscale("log")
+    a.set_xlabel(xl)
+    a.set_ylabel(f"measured - model [{plot['y_unit']}]")
+    a.grid(alpha=0.3)
+    a.legend(fontsize=8)
+    parts.append(figure("residuals", "Residuals, before and after", fig, ""))
+    return parts
+
+
+def system_figures(r):
+    parts = []
+    obs = r.get("observed_vs_fitted", [])
+    if not obs:
+        return ["<p>The report holds no observations to plot.</p>"]
+    for i, o in enumerate(obs):
+        if o["type"] == "residual":
+            continue
+        fig, a = plt.subplots(figsize=(8, 3.5))
+        xs = o["t_s"] if o["type"] == "history" else o["x_m"]
+        meas = np.asarray(o["measured_m"], dtype=float)
+        a.errorbar(xs, meas, yerr=o["sigma_m"], fmt=".", color="k", ms=3, lw=0.6, label="measured +- sigma")
+        if o.get("before_m"):
+            a.plot(xs, o["before_m"], "--", color="tab:orange", label="before (start)")
+        if o.get("after_m"):
+            a.plot(xs, o["after_m"], "-", color="tab:blue", label="after (optimum)")
+        if o.get("final_check_m"):
+            a.plot(xs, o["final_check_m"], ":", color="tab:green", label="final check (l0_final)")
+        a.set_xlabel("time [s]" if o["type"] == "history" else "x [m]")
+        comp = o.get("component", "uy")
+        a.set_ylabel(f"{comp} [m]")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+        where = f"monitor {o['monitor']} {comp}" if o["type"] == "history" else "surface uy"
+        parts.append(figure(f"obs-{i}", f"{o['label']}: run {o['run']}, {where}", fig,
+                            "displacement relative to the base; measured against simulated at the start and at "
+                            "the optimum."))
+    res = [o for o in obs if o["type"] == "residual"]
+    if res:
+        fig, a = plt.subplots(figsize=(8, 3.5))
+        k = np.arange(len(res))
+        a.errorbar(k, [o["measured_m"][0] for o in res], yerr=[o["sigma_m"] for o in res], fmt="o", color="k",
+                   mfc="none", label="measured +- sigma")
+        a.plot(k - 0.1, [o["before_m"][0] if o.get("before_m") else np.nan for o in res], "x", color="tab:orange",
+               label="before (start)")
+        a.plot(k + 0.1, [o["after_m"][0] if o.get("after_m") else np.nan for o in res], "s", color="tab:blue",
+               ms=4, label="after (optimum)")
+        a.set_xticks(k)
+        a.set_xticklabels([f"{o['run']}: {o['monitor']} {o.get('component', '')}" for o in res], fontsize=7,
+                          rotation=20)
+        a.set_ylabel("final displacement [m]")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+        parts.append(figure("obs-residual", "Residual displacements", fig, "at the end of each run."))
+    have = [o for o in obs if o.get("before_m") and o.get("after_m")]
+    if have:
+        meas = np.concatenate([np.asarray(o["measured_m"], float) for o in have])
+        bef = np.concatenate([np.asarray(o["before_m"], float) for o in have])
+        aft = np.concatenate([np.asarray(o["after_m"], float) for o in have])
+        parts.append(observed_vs_fitted_figure("observed", "Observed against fitted, before and after (all "
+                                               "observations)", meas, bef, aft, "m",
+                                               "every measured value against the simulation at the start and "
+                                               "at the optimum."))
+    return parts
+
+
+def calibration_report(cpath, outpath):
+    r = json.load(open(cpath, encoding="utf-8"))
+    kind = r.get("kind", "?")
+    parts = [f"<h1>embank calibration: {esc(r.get('title', '') or os.path.basename(r.get('file', cpath)))}</h1>",
+             f"<p>Calibration file {esc(r.get('file', ''))}, kind <b>{esc(kind)}</b>"
+             + (f", method {esc(r['method'])}" if "method" in r else "")
+             + (f", test {esc(r['test'])}" if "test" in r else "")
+             + (f", data {esc(r['data'])}" if "data" in r else "") + ".</p>"]
+    if r.get("ill_conditioned"):
+        parts.append('<p class="warn"><b>Ill-conditioned:</b> the data determine a combination of the parameters '
+                     f"rather than each one (largest |correlation| {fmt(r.get('max_correlation'))}, condition "
+                     f"number {fmt(r.get('condition_number'))}).</p>")
+    for w in r.get("warnings", []):
+        parts.append(f'<p class="warn">warning: {esc(w)}</p>')
+
+    parts.append("<h2>Parameters</h2>")
+    order = r.get("parameter_order", list(r.get("parameters", {})))
+    rows = []
+    for n in order:
+        b = r.get("bounds", {}).get(n, [None, None])
+        rows.append([n, fmt(r["parameters"][n]), fmt(r.get("std_error", {}).get(n, "not computed")),
+                     f"[{fmt(b[0]) if b[0] is not None else '-inf'}, {fmt(b[1]) if b[1] is not None else 'inf'}]",
+                     fmt(r.get("start", {}).get(n))])
+    parts.append(table(rows, ["parameter", "value", "std error", "bounds", "start"]))
+    if "drucker_prager" in r:
+        d = r["drucker_prager"]
+        parts.append(table([[k, fmt(v)] for k, v in d.items()], ["Drucker-Prager match", "value"]))
+    if "rayleigh" in r:
+        d = r["rayleigh"]
+        parts.append(table([[k, fmt(v)] for k, v in d.items() if k != "scene_keys"]
+                           + [["scene keys", ", ".join(f"{k} = {fmt(v)}" for k, v in d["scene_keys"].items())]],
+                           ["Rayleigh damping", "value"]))
+
+    parts.append("<h2>Correlation</h2>")
+    corr = r.get("correlation", [])
+    if corr:
+        parts.append(table([[order[i]] + [f"{c:.4f}" for c in row] for i, row in enumerate(corr)],
+                           [""] + list(order)))
+        parts.append(f"<p>Largest off-diagonal |correlation| {fmt(r.get('max_correlation'))}, condition number of "
+                     f"the correlation matrix {fmt(r.get('condition_number'))} (ill-conditioned above 0.95 or "
+                     f"1e3): <b>{'ill-conditioned' if r.get('ill_conditioned') else 'well-conditioned'}</b>.</p>")
+    else:
+        parts.append("<p>No covariance (rank-deficient Jacobian): no standard errors or correlations.</p>")
+
+    parts.append("<h2>Optimisation</h2>")
+    rows = [["cost initial", fmt(r.get("cost_initial"))], ["cost final", fmt(r.get("cost_final"))],
+            ["iterations", fmt(r.get("iterations"))], ["simulations", fmt(r.get("simulations"))],
+            ["wall time [s]", fmt(r.get("wall_s"))], ["residuals", fmt(r.get("residuals"))],
+            ["residual sigma", fmt(r.get("residual_sigma"))], ["termination", fmt(r.get("termination"))]]
+    for k in ("loss", "loss_scale_pa", "points", "l0_iterations_m", "l0_final_m", "rms_iterations",
+              "cost_final_check", "rms_final_check"):
+        if k in r:
+            rows.append([k, fmt(r[k])])
+    parts.append(table(rows))
+    if len(r.get("starts", [])) > 1:
+        parts.append(table([[i, ", ".join(f"{k} = {fmt(v)}" for k, v in s["start"].items()),
+                             ", ".join(f"{k} = {fmt(v)}" for k, v in s["parameters"].items()),
+                             fmt(s["cost_initial"]), fmt(s["cost_final"]), fmt(s["iterations"])]
+                            for i, s in enumerate(r["starts"])],
+                           ["start", "from", "to", "cost initial", "cost final", "iterations"]))
+
+    parts.append("<h2>Observed against fitted</h2>")
+    if "plot" in r:
+        parts += element_figures(r, r["plot"])
+    elif kind == "system":
+        parts += system_figures(r)
+    else:
+        parts.append("<p>calibration.json holds no plot data.</p>")
+    write_page(outpath, "embank calibration", parts)
     return 0
 
 

@@ -15,12 +15,27 @@
 // All with ordinary least squares (the loss is quadratic: records have Gaussian-like noise,
 // not outliers).
 
+#include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "embank/calibration/fit.h"
 #include "embank/seismic/record.h"
 
 namespace embank::calibration {
+
+/// The free-vibration model at time t (from the first sample) for x = {h, f [Hz], A, p [rad],
+/// y0}, the order of fit_free_vibration's values. A template so that the fit (Ceres
+/// autodiff) and the report's plot data use the one formula.
+template <typename T>
+T free_vibration_response(double t, const T* x) {
+  using std::cos;
+  using std::exp;
+  using std::sqrt;
+  const T w = (2.0 * std::numbers::pi) * x[1];
+  const T wd = w * sqrt(1.0 - x[0] * x[0]);
+  return x[2] * exp(-x[0] * w * t) * cos(wd * t + x[3]) + x[4];
+}
 
 /// Names "h", "f_hz", "amplitude", "phase_rad", "offset" (amplitude and offset in the unit
 /// of the record's value column). At least 2 full cycles of a decaying oscillation are

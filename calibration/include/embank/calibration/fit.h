@@ -20,6 +20,9 @@ struct FitResult {
   std::vector<std::string> names;  ///< unit-suffixed names, e.g. "c_pa", "phi_deg"
   std::vector<double> values;
   std::vector<double> start;       ///< where the optimiser started
+  /// The bounds of each parameter in the optimiser (+-infinity: none); "bounds" in JSON,
+  /// [lower, upper] with null for an open side.
+  std::vector<double> lower, upper;
   /// Standard errors: sqrt of the diagonal of s^2 (J^T J)^-1 from ceres::Covariance at the
   /// optimum, s^2 = 2 cost_final / (n - p) the residual variance (robustified residuals).
   /// Empty when the covariance could not be computed (rank-deficient Jacobian).
@@ -43,7 +46,7 @@ struct FitResult {
 /// {"parameters": {name: value}, "std_error": {name: se}, "correlation": [[...]],
 ///  "parameter_order": [...], "cost_initial", "cost_final", "iterations", "residuals",
 ///  "residual_sigma", "condition_number", "max_correlation", "ill_conditioned", "warnings",
-///  "start": {...}, "termination"}
+///  "start": {...}, "bounds": {name: [lower | null, upper | null]}, "termination"}
 nlohmann::json to_json(const FitResult& r);
 
 }  // namespace embank::calibration

@@ -8,7 +8,9 @@
 // Laboratory convention: compression positive, stresses in Pa (effective stresses for
 // drained tests). Parameters: c [Pa], phi [deg].
 
+#include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -46,6 +48,20 @@ struct StrengthResult {
   /// covariance.
   double alpha_se = 0.0, kappa_se_pa = 0.0;
 };
+
+/// The Mohr-Coulomb failure line: tau at sigma_n = x (direct shear) or sigma1 at sigma3 = x
+/// (triaxial), for c [Pa] and phi [deg]. A template so that the fit (Ceres autodiff) and the
+/// report's plot data use the one formula.
+template <typename T>
+T mohr_coulomb_failure(StrengthTest test, double x, const T& c_pa, const T& phi_deg) {
+  using std::sin;
+  using std::sqrt;
+  using std::tan;
+  const T phi = phi_deg * (std::numbers::pi / 180.0);
+  if (test == StrengthTest::kDirectShear) return c_pa + x * tan(phi);
+  const T kp = (1.0 + sin(phi)) / (1.0 - sin(phi));
+  return x * kp + 2.0 * c_pa * sqrt(kp);
+}
 
 /// x: sigma_n (direct shear) or sigma3 (triaxial); y: tau or sigma1; at least 3 points.
 /// Throws InputError for fewer than 3 points, or data that give no positive slope.
