@@ -374,7 +374,7 @@ def fmt(v):
     return "" if v is None else num(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
 
 
-def observed_vs_fitted_figure(fid, title, measured, before, after, unit, caption):
+def observed_vs_fitted_figure(fid, title, measured, before, after, unit, caption, model="fitted model"):
     """Two panels, before (start) and after (optimum): simulated against measured, 1:1 line."""
     measured, before, after = (np.asarray(v, dtype=float) for v in (measured, before, after))
     fig, axs = plt.subplots(1, 2, figsize=(9, 4), sharex=True, sharey=True)
@@ -391,7 +391,7 @@ def observed_vs_fitted_figure(fid, title, measured, before, after, unit, caption
         a.set_xlabel(f"measured [{unit}]")
         a.grid(alpha=0.3)
         a.legend(fontsize=8, loc="upper left")
-    axs[0].set_ylabel(f"fitted model [{unit}]")
+    axs[0].set_ylabel(f"{model} [{unit}]")
     return figure(fid, title, fig, caption)
 
 
@@ -500,7 +500,7 @@ def system_figures(r):
         parts.append(observed_vs_fitted_figure("observed", "Observed against fitted, before and after (all "
                                                "observations)", meas, bef, aft, "m",
                                                "every measured value against the simulation at the start and "
-                                               "at the optimum."))
+                                               "at the optimum.", model="simulated"))
     return parts
 
 

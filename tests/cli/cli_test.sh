@@ -65,6 +65,64 @@ PY
     "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert "a0_per_s" in o["rayleigh"] and "h" in o["parameters"]' \
       "$tmp/stdout" || fail "damping report lacks rayleigh or h"
     ;;
+  calibrate_report)
+    # embank calibrate -o DIR: calibration.json with the plot data and calibration.html with
+    # the parameters, every figure a decodable non-blank PNG and the fitted numbers in the page.
+    ex="$data/../../calibration/examples"
+    for f in strength damping; do
+      "$embank" calibrate "$ex/$f.toml" -o "$tmp/$f" --json >"$tmp/$f.stdout" 2>"$tmp/$f.stderr"
+      rc=$?
+      [ $rc -eq 0 ] || fail "$f: exit code $rc: $(cat "$tmp/$f.stderr")"
+      [ -s "$tmp/$f/calibration.json" ] || fail "$f: no calibration.json"
+      [ -s "$tmp/$f/calibration.html" ] || fail "$f: no calibration.html: $(cat "$tmp/$f.stderr")"
+      "$py" - "$tmp/$f/calibration.html" "$tmp/$f/calibration.json" "$tmp/$f.stdout" <<'PY' || fail "$f: report content"
+import base64, io, json, re, sys
+import matplotlib.image as mpimg
+page = open(sys.argv[1], encoding="utf-8").read()
+cal = json.load(open(sys.argv[2]))
+out = json.loads(open(sys.argv[3]).read())
+assert "http://" not in page and "https://" not in page, "the page must not load from the network"
+figs = dict(re.findall(r'<figure id="fig-([a-z0-9-]+)">.*?src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page, re.S))
+for need in ("fit", "observed", "residuals"):
+    assert need in figs, (need, sorted(figs))
+assert len(figs) == page.count("<figure"), "a figure without an embedded PNG"
+for name, b64 in figs.items():
+    raw = base64.b64decode(b64)
+    assert raw[:8] == b"\x89PNG\r\n\x1a\n", name
+    img = mpimg.imread(io.BytesIO(raw), format="png")
+    assert img.shape[0] > 50 and img.shape[1] > 50, (name, img.shape)
+    assert img.std() > 0, name  # not a blank image
+# The fitted values, their standard errors and the costs, as calibration.json holds them.
+for n, v in cal["parameters"].items():
+    assert json.dumps(v) in page, (n, v)
+    assert json.dumps(cal["std_error"][n]) in page, n
+for k in ("cost_initial", "cost_final", "iterations", "wall_s"):
+    assert json.dumps(cal[k]) in page, k
+p = cal["plot"]
+assert len(p["x"]) == len(p["measured"]) == len(p["fitted_at_data"]) == len(p["start_at_data"]) == cal["points"]
+if cal["kind"] == "strength":
+    assert {"c_pa", "phi_deg"} == set(cal["parameters"])
+    assert "band_low" in p["curve"] and "band_high" in p["curve"]
+    assert set(cal["bounds"]) == {"c_pa", "phi_deg"}
+# The printed object: the --json keys plus the paths, without the plot data.
+assert "plot" not in out and out["report"].endswith("calibration.html"), out.get("report")
+assert out["calibration_json"].endswith("calibration.json")
+for k in ("parameters", "std_error", "correlation", "cost_initial", "cost_final", "iterations", "simulations", "wall_s"):
+    assert out[k] == cal[k], k
+PY
+    done
+    # --no-report: the JSON only; a Python without matplotlib: a warning, the JSON still written.
+    "$embank" calibrate "$ex/strength.toml" -o "$tmp/nr" --no-report >/dev/null 2>"$tmp/stderr" || fail "--no-report failed"
+    [ -s "$tmp/nr/calibration.json" ] || fail "--no-report: no calibration.json"
+    [ ! -e "$tmp/nr/calibration.html" ] || fail "--no-report wrote calibration.html"
+    EMBANK_PYTHON=/bin/false "$embank" calibrate "$ex/strength.toml" -o "$tmp/np" --json >"$tmp/np.json" 2>"$tmp/stderr"
+    [ $? -eq 0 ] || fail "no Python must not fail the calibration"
+    [ -s "$tmp/np/calibration.json" ] || fail "no Python: no calibration.json"
+    [ ! -e "$tmp/np/calibration.html" ] || fail "no Python: calibration.html written"
+    grep -q "warning: no report" "$tmp/stderr" || fail "no warning without Python: $(cat "$tmp/stderr")"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert o["report"] is None and "matplotlib" in o["report_error"]' \
+      "$tmp/np.json" || fail "no Python: report_error missing"
+    ;;
   calibrate_bad_csv_exit2)
     printf 'sigma_n_pa,tau_pa\n50000,30000\n100000,oops\n200000,90000\n' >"$tmp/shear.csv"
     printf 'format_version = 1\nkind = "strength"\n[strength]\ndata = "shear.csv"\n' >"$tmp/calib.toml"
