@@ -123,6 +123,50 @@ PY
     "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert o["report"] is None and "matplotlib" in o["report_error"]' \
       "$tmp/np.json" || fail "no Python: report_error missing"
     ;;
+  calibrate_report_system)
+    # The system-level page from a calibration.json of the system shape (a system fit takes
+    # minutes, so the renderer is given a made-up report): one figure per history or profile,
+    # the residual displacements and the overall observed-vs-fitted, the ill-conditioning
+    # warning, every PNG decodable and not blank.
+    script="$data/../../postproc/report/embank_report.py"
+    "$py" - "$tmp/c.json" <<'PY' || fail "fixture"
+import json, math, sys
+t = [0.05 * i for i in range(31)]
+m = [1e-3 * math.sin(3 * x) for x in t]
+obs = [{"label": "h0", "type": "history", "run": "a", "monitor": "crest", "component": "ux", "t_s": t,
+        "sigma_m": 5e-5, "measured_m": m, "before_m": [0.7 * v for v in m], "after_m": m, "final_check_m": m},
+       {"label": "r0", "type": "residual", "run": "a", "monitor": "crest", "component": "uy", "sigma_m": 5e-5,
+        "measured_m": [-2e-3], "before_m": [-1e-3], "after_m": [-2.1e-3]},
+       {"label": "p0", "type": "profile", "run": "b", "monitor": "", "x_m": [0.0, 1.0, 2.0], "sigma_m": 5e-5,
+        "measured_m": [0.0, -1e-3, -2e-3], "before_m": [0.0, -5e-4, -1e-3], "after_m": [0.0, -1e-3, -2e-3]}]
+names = ["fill.c_pa", "fill.phi_deg", "h"]
+r = {"kind": "system", "file": "x.toml", "parameters": dict(zip(names, [3012.5, 29.75, 0.0512])),
+     "std_error": dict(zip(names, [101.25, 0.4375, 0.00213])), "parameter_order": names,
+     "correlation": [[1.0, -0.97, 0.1], [-0.97, 1.0, 0.1], [0.1, 0.1, 1.0]],
+     "start": dict(zip(names, [2100.0, 21.0, 0.035])), "bounds": dict(zip(names, [[0, 1e4], [10, 45], [0.01, 0.2]])),
+     "cost_initial": 123.5, "cost_final": 1.25, "iterations": 5, "simulations": 61, "wall_s": 12.75,
+     "residuals": 35, "residual_sigma": 1.0, "condition_number": 2000.0, "max_correlation": 0.97,
+     "ill_conditioned": True, "warnings": [], "termination": "ok", "observed_vs_fitted": obs}
+json.dump(r, open(sys.argv[1], "w"))
+PY
+    "$py" "$script" --calibration "$tmp/c.json" "$tmp/c.html" 2>"$tmp/stderr" || fail "script: $(cat "$tmp/stderr")"
+    "$py" - "$tmp/c.html" "$tmp/c.json" <<'PY' || fail "system report content"
+import base64, io, json, re, sys
+import matplotlib.image as mpimg
+page = open(sys.argv[1], encoding="utf-8").read()
+cal = json.load(open(sys.argv[2]))
+figs = dict(re.findall(r'<figure id="fig-([a-z0-9-]+)">.*?src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page, re.S))
+assert sorted(figs) == ["obs-0", "obs-2", "obs-residual", "observed"], sorted(figs)
+for name, b64 in figs.items():
+    img = mpimg.imread(io.BytesIO(base64.b64decode(b64)), format="png")
+    assert img.shape[0] > 50 and img.shape[1] > 50 and img.std() > 0, name
+assert "Ill-conditioned" in page
+for n, v in cal["parameters"].items():
+    assert json.dumps(v) in page and json.dumps(cal["std_error"][n]) in page, n
+for k in ("cost_initial", "cost_final", "iterations", "simulations", "wall_s"):
+    assert json.dumps(cal[k]) in page, k
+PY
+    ;;
   calibrate_bad_csv_exit2)
     printf 'sigma_n_pa,tau_pa\n50000,30000\n100000,oops\n200000,90000\n' >"$tmp/shear.csv"
     printf 'format_version = 1\nkind = "strength"\n[strength]\ndata = "shear.csv"\n' >"$tmp/calib.toml"
