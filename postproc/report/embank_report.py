@@ -88,9 +88,22 @@ def write_page(outpath, title, parts):
 
 
 def snapshots(f):
+    """The readable snapshots in order. A run killed while writing can leave the last group
+    listed but not on disk (HDF5 "addr overflow"): it and any after it are skipped."""
     if "snapshots" not in f:
         return []
-    return [f["snapshots"][n] for n in sorted(f["snapshots"], key=int)]
+    out = []
+    names = sorted(f["snapshots"], key=int)
+    for n in names:
+        try:
+            g = f["snapshots"][n]
+            g.attrs["time"]
+        except (KeyError, OSError) as e:
+            print(f"embank_report: snapshot {n} and after are not readable (the run was stopped while "
+                  f"writing it?): skipped ({e})", file=sys.stderr)
+            break
+        out.append(g)
+    return out
 
 
 def main(argv):
