@@ -165,8 +165,8 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
 
 std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
                                                     const std::vector<std::uint8_t>& failing,
-                                                    PlasticState* plastic, double min_distance) {
-  const bool rebase = plastic != nullptr && !plastic->plastic_strain.empty();
+                                                    const PlasticityHook* plastic, double min_distance) {
+  const bool rebase = plastic != nullptr && plastic->state != nullptr && !plastic->state->plastic_strain.empty();
   std::vector<double> before;
   if (rebase) particle_strain(ps, before, true);
   update_half_angles(ps);
@@ -194,9 +194,12 @@ std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
       const double dxx = after[3 * i] - before[3 * i], dyy = after[3 * i + 1] - before[3 * i + 1],
                    dxy = after[3 * i + 2] - before[3 * i + 2];
       if (dxx == 0.0 && dyy == 0.0 && dxy == 0.0) continue;
+      // Only plastic materials carry eps^p (an elastic neighbour's strain just changes).
+      const auto m = static_cast<std::size_t>(material_[i]);
+      if (m >= plastic->models.size() || plastic->models[m] == nullptr) continue;
       // eps^p (reference frame) += R^T (eps_after - eps_before) R.
       const double c = std::cos(ps.theta[i]), s = std::sin(ps.theta[i]);
-      double* d = &plastic->plastic_strain[4 * i];
+      double* d = &plastic->state->plastic_strain[4 * i];
       d[0] += c * c * dxx + 2 * c * s * dxy + s * s * dyy;
       d[1] += s * s * dxx - 2 * c * s * dxy + c * c * dyy;
       d[2] += (c * c - s * s) * dxy + c * s * (dyy - dxx);

@@ -649,7 +649,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
         if (!scene_.materials[m].cutting) failing[i] = 0;
       }
       const double before = op_->strain_energy(ps_, &plastic_);
-      const std::size_t cut = op_->cut_stretched_bonds(ps_, failing, &plastic_, contact_ ? contact_->contact_distance() : 0.0);
+      const std::size_t cut = op_->cut_stretched_bonds(ps_, failing, &hook_, contact_ ? contact_->contact_distance() : 0.0);
       if (cut > 0) {
         bonds_cut_ += cut;
         if (contact_) contact_->invalidate();

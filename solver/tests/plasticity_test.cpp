@@ -132,7 +132,9 @@ TEST(Plasticity, CuttingKeepsTheParticleStress) {
   std::vector<std::uint8_t> failing(b.ps.size(), 0);
   failing[b.center] = 1;
   failing[3] = 1;
-  const std::size_t cut = op.cut_stretched_bonds(b.ps, failing, &st);
+  const auto model = make_material_model(never_yields(e, nu));
+  const PlasticityHook hook{{model.get()}, &st};
+  const std::size_t cut = op.cut_stretched_bonds(b.ps, failing, &hook);
   ASSERT_GT(cut, 3u);
   op.strain_stress(b.ps, strain, after, &st);
   double scale = 0.0;

@@ -136,12 +136,12 @@ class MpsElasticOperator {
   /// (u_ij . e_ij > 0) and at least min_distance long (the contact distance: a pair cut
   /// closer than that would enter contact already compressed, its spring energy coming
   /// from nowhere): both directions get zero weight. Returns the number of bonds cut.
-  /// With a plastic state, the plastic strain of every particle that lost a bond is shifted
+  /// With the plasticity hook, the plastic strain of every plastic particle that lost a bond is shifted
   /// by the change of its particle strain, so that its elastic strain, and its stress, are
   /// those before the cut: a cut changes which bonds carry the particle's deformation, not
   /// its stress. Deterministic (particles in id order); call between steps.
   std::size_t cut_stretched_bonds(const ParticleSet& ps, const std::vector<std::uint8_t>& failing,
-                                  PlasticState* plastic = nullptr, double min_distance = 0.0);
+                                  const PlasticityHook* plastic = nullptr, double min_distance = 0.0);
   /// Whether bond q (an index into bonds()) is still active.
   bool bond_alive(std::size_t q) const { return bonds_[q].a != 0.0 || bonds_[q].b != 0.0; }
   /// Bonds cut so far that had particle i at one end.
