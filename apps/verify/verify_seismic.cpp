@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <tuple>
 
 #include "embank/geometry/lattice.h"
 #include "embank/geometry/particle_lattice.h"
@@ -19,6 +20,66 @@ using solver::Simulation;
 constexpr double kPi = std::numbers::pi;
 
 double geometry_row_spacing(double l0) { return geometry::row_spacing(LatticeType::kHexagonal, l0); }
+
+// The column of `column` with h, driven by the project's synthetic record (0.1 g, seed 1)
+// for record_s and left to decay for decay_s in one dynamic stage; with halfspace_vs > 0
+// the base is compliant and the transfer function is taken against the input (outcrop)
+// acceleration, else against the base's. Shared by column_record and column_elastic_base.
+struct RecordColumn {
+  double f1 = 0.0, a1 = 0.0, f2 = 0.0, l0 = 0.0, wall = 0.0;
+  std::size_t particles = 0;
+  std::int64_t steps = 0;
+};
+
+RecordColumn run_record_column(int rows, double h, double record_s, double decay_s, double halfspace_vs = 0.0,
+                               double halfspace_density = 0.0) {
+  ColumnSetup c;
+  c.rows = rows;
+  Scene s = column_scene(c);
+  s.damping.ratio = h;
+  s.damping.f1 = c.vs / (4.0 * c.height);
+  s.damping.f2 = 3.0 * s.damping.f1;
+  WallSpec& base = s.walls[0];
+  const bool compliant = halfspace_vs > 0.0;
+  if (compliant) {
+    base.compliant.halfspace_vs = halfspace_vs;
+    base.compliant.halfspace_density = halfspace_density;
+  }
+  MotionSpec& m = base.motion;
+  m.type = MotionType::kSynthetic;
+  m.direction = {1.0, 0.0};
+  m.pga_g = 0.1;
+  m.duration = record_s;
+  m.seed = 1;
+  StageSpec dyn;
+  dyn.type = StageType::kDynamic;
+  dyn.name = "dynamic";
+  dyn.duration = record_s + decay_s;
+  s.stages = {dyn};
+  const auto t0 = std::chrono::steady_clock::now();
+  Simulation sim(s);
+  // Every step's surface and reference accelerations, through the observer of the stage.
+  struct Sampler : solver::Observer {
+    bool input = false;
+    std::vector<double> top, ref;
+    void on_history(const Simulation& sm) override {
+      if (sm.step_count() == 0) return;
+      top.push_back(sm.monitor_acceleration(0).x());
+      ref.push_back(input ? sm.input_acceleration().x() : sm.base_acceleration().x());
+    }
+  } obs;
+  obs.input = compliant;
+  const solver::StageResult r = sim.run_stage(dyn, &obs);
+  const double dt = sim.time_step().dt;
+  RecordColumn out;
+  std::tie(out.f1, out.a1) = transfer_peak(obs.top, obs.ref, dt, 1.5, 4.0);
+  out.f2 = transfer_peak(obs.top, obs.ref, dt, 5.5, 9.5).first;
+  out.wall = seconds_since(t0);
+  out.l0 = s.lattice.l0;
+  out.particles = sim.particles().size();
+  out.steps = r.steps;
+  return out;
+}
 
 // ---------------------------------------------------------------------------------------
 // column_record: the column of `column` (H = 10 m, Vs = 100 m/s, h = 0.05, laterally
@@ -39,42 +100,10 @@ std::vector<Row> run_column_record(bool quick) {
   const double record_s = 10.0, decay_s = 6.0;
   const std::vector<int> resolutions = quick ? std::vector<int>{10} : std::vector<int>{10, 20, 40};
   for (int n : resolutions) {
-    ColumnSetup c;
-    c.rows = n;
-    Scene s = column_scene(c);
-    s.damping.ratio = h;
-    s.damping.f1 = c.vs / (4.0 * c.height);
-    s.damping.f2 = 3.0 * s.damping.f1;
-    MotionSpec& m = s.walls[0].motion;
-    m.type = MotionType::kSynthetic;
-    m.direction = {1.0, 0.0};
-    m.pga_g = 0.1;
-    m.duration = record_s;
-    m.seed = 1;
-    StageSpec dyn;
-    dyn.type = StageType::kDynamic;
-    dyn.name = "dynamic";
-    dyn.duration = record_s + decay_s;
-    s.stages = {dyn};
-    const auto t0 = std::chrono::steady_clock::now();
-    Simulation sim(s);
-    // Every step's surface and base accelerations, through the observer of the stage.
-    struct Sampler : solver::Observer {
-      std::vector<double> top, bot;
-      void on_history(const Simulation& sm) override {
-        if (sm.step_count() == 0) return;
-        top.push_back(sm.monitor_acceleration(0).x());
-        bot.push_back(sm.base_acceleration().x());
-      }
-    } obs;
-    const solver::StageResult r = sim.run_stage(dyn, &obs);
-    const double dt = sim.time_step().dt;
-    const auto [f1, a1] = transfer_peak(obs.top, obs.bot, dt, 1.5, 4.0);
-    const auto [f2, a2] = transfer_peak(obs.top, obs.bot, dt, 5.5, 9.5);
-    (void)a2;
-    const double wall = seconds_since(t0);
-    const double l0 = s.lattice.l0;
-    const std::size_t np = sim.particles().size();
+    const RecordColumn r = run_record_column(n, h, record_s, decay_s);
+    const ColumnSetup c;
+    const double l0 = r.l0, wall = r.wall, f1 = r.f1, f2 = r.f2, a1 = r.a1;
+    const std::size_t np = r.particles;
     rows.push_back(make_row("column_record", "f1 [Hz] (rel)", l0, np, r.steps, wall, f1, c.vs / (4.0 * c.height), 0.03));
     rows.push_back(make_row("column_record", "f2/f1 (rel)", l0, np, r.steps, wall, f2 / f1, 3.0, 0.03));
     rows.push_back(
@@ -119,44 +148,9 @@ std::vector<Row> run_column_elastic_base(bool quick) {
   (void)a2_ref;
   const std::vector<int> resolutions = quick ? std::vector<int>{10} : std::vector<int>{10, 20, 40};
   for (int n : resolutions) {
-    ColumnSetup c;
-    c.rows = n;
-    Scene s = column_scene(c);
-    s.damping.ratio = h;
-    s.damping.f1 = c.vs / (4.0 * c.height);
-    s.damping.f2 = 3.0 * s.damping.f1;
-    WallSpec& base = s.walls[0];
-    base.compliant.halfspace_vs = vr;
-    base.compliant.halfspace_density = rho_r;
-    MotionSpec& m = base.motion;
-    m.type = MotionType::kSynthetic;
-    m.direction = {1.0, 0.0};
-    m.pga_g = 0.1;
-    m.duration = record_s;
-    m.seed = 1;
-    StageSpec dyn;
-    dyn.type = StageType::kDynamic;
-    dyn.name = "dynamic";
-    dyn.duration = record_s + decay_s;
-    s.stages = {dyn};
-    const auto t0 = std::chrono::steady_clock::now();
-    Simulation sim(s);
-    struct Sampler : solver::Observer {
-      std::vector<double> top, input;
-      void on_history(const Simulation& sm) override {
-        if (sm.step_count() == 0) return;
-        top.push_back(sm.monitor_acceleration(0).x());
-        input.push_back(sm.input_acceleration().x());
-      }
-    } obs;
-    const solver::StageResult r = sim.run_stage(dyn, &obs);
-    const double dt = sim.time_step().dt;
-    const auto [f1, a1] = transfer_peak(obs.top, obs.input, dt, 1.5, 4.0);
-    const auto [f2, a2] = transfer_peak(obs.top, obs.input, dt, 5.5, 9.5);
-    (void)a2;
-    const double wall = seconds_since(t0);
-    const double l0 = s.lattice.l0;
-    const std::size_t np = sim.particles().size();
+    const RecordColumn r = run_record_column(n, h, record_s, decay_s, vr, rho_r);
+    const double l0 = r.l0, wall = r.wall, f1 = r.f1, f2 = r.f2, a1 = r.a1;
+    const std::size_t np = r.particles;
     rows.push_back(make_row("column_elastic_base", "f1 [Hz] (rel)", l0, np, r.steps, wall, f1, f1_ref, 0.03));
     rows.push_back(make_row("column_elastic_base", "f2/f1 (rel)", l0, np, r.steps, wall, f2 / f1, f2_ref / f1_ref, 0.03));
     rows.push_back(make_row("column_elastic_base", "first peak amplification (rel)", l0, np, r.steps, wall, a1,
