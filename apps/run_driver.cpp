@@ -304,6 +304,20 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   summary["stages_wall_s"] = step_wall;  // time stepping and output, without setup
   summary["particle_steps_per_s"] =
       static_cast<double>(sim.particles().size()) * static_cast<double>(sim.total_steps()) / step_wall;
+  // Where the stages' time went (solver PhaseTimes); the rest of stages_wall_s is the
+  // stage bookkeeping between steps.
+  const solver::PhaseTimes& pt = sim.phase_times();
+  summary["phase_wall_s"] = {{"bonds_s", pt.bonds},       {"plasticity_s", pt.plasticity},
+                             {"neighbours_s", pt.neighbours}, {"contact_s", pt.contact},
+                             {"update_s", pt.update},     {"fracture_s", pt.fracture},
+                             {"energy_s", pt.energy},     {"output_s", pt.output}};
+  std::fprintf(stderr,
+               "time: %.1f s in the stages: bonds %.0f %%, plasticity %.0f %%, contact %.0f %% (neighbours %.0f %%), "
+               "update %.0f %%, fracture %.0f %%, energy %.0f %%, output %.0f %%\n",
+               step_wall, 100 * pt.bonds / step_wall, 100 * pt.plasticity / step_wall,
+               100 * (pt.contact + pt.neighbours) / step_wall, 100 * pt.neighbours / step_wall,
+               100 * pt.update / step_wall, 100 * pt.fracture / step_wall, 100 * pt.energy / step_wall,
+               100 * pt.output / step_wall);
   nlohmann::json mon = nlohmann::json::object();
   for (std::size_t k = 0; k < sim.monitors().size(); ++k) {
     const auto d = sim.monitor_displacement(k), v = sim.monitor_velocity(k);

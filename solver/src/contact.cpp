@@ -1,6 +1,7 @@
 #include "embank/solver/contact.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -28,6 +29,7 @@ double ContactModel::max_overlap() const {
 }
 
 void ContactModel::rebuild(const ParticleSet& ps, const MpsElasticOperator& bonds) {
+  const auto t0 = std::chrono::steady_clock::now();
   const NeighborRows near = find_neighbors(ps.x, dc_ + skin_, periodic_);
   const std::size_t n = ps.size();
   std::vector<std::int64_t> offset(n + 1, 0);
@@ -62,6 +64,7 @@ void ContactModel::rebuild(const ParticleSet& ps, const MpsElasticOperator& bond
   x_built_ = ps.x;
   stale_ = false;
   ++rebuilds_;
+  rebuild_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bonds, double dt,

@@ -1,6 +1,7 @@
 #include "embank/solver/mps_elastic.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -312,6 +313,10 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
     // Between the passes: the material models turn strains into plastic stresses, one
     // virtual call per material and block of particles.
     if constexpr (kPlastic) {
+      // After pass 1's barrier: the clock of the material phase (master thread only).
+      std::chrono::steady_clock::time_point t_material;
+#pragma omp master
+      t_material = std::chrono::steady_clock::now();
       constexpr std::int64_t kBatch = 1024;
       const std::int64_t nbatch = (n + kBatch - 1) / kBatch;
 #pragma omp for schedule(static)
@@ -344,6 +349,9 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
         qd[1] = sp[1] + la + m2 * e[1];
         qd[2] = sp[2] + m2 * e[2];
       }
+      // The loop's barrier has passed: every thread is done with the material phase.
+#pragma omp master
+      material_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_material).count();
     }
 
     // Pass 2: forces (5)(6) and the spin torque (9)-(12).
@@ -436,7 +444,9 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
 }
 
 void MpsElasticOperator::update_half_angles(const ParticleSet& ps) const {
-  for (std::size_t i = 0; i < ps.size(); ++i) {
+  const auto n = static_cast<std::int64_t>(ps.size());
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i) {
     half_cos_[i] = std::cos(0.5 * ps.theta[i]);
     half_sin_[i] = std::sin(0.5 * ps.theta[i]);
   }
@@ -509,9 +519,14 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
   const auto n = static_cast<std::int64_t>(ps.size());
   e.resize(ps.size());
   update_half_angles(ps);
+  const bool plast = plastic != nullptr && !plastic->plastic_strain.empty();
+  // One pass over the bonds. Elastic: the network energy V (lambda'/2 th^2 + 1/4 sum b
+  // (|u|^2 + (u.e)^2)). With a plastic state, per particle, psi(eps, eps^p) + s_i (U_net,i -
+  // 1/2 eps : C eps) = s_i U_net,i + (1 - s_i) V/2 eps : C eps - V eps : C eps^p + V/2 eps^p :
+  // C eps^p, and half of each bonded pair's core energy.
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
-    double th = 0.0, dev = 0.0;
+    double th = 0.0, dev = 0.0, exx = 0.0, eyy = 0.0, exy = 0.0, core = 0.0;
     for (std::int64_t q = offset_[i]; q < offset_[i + 1]; ++q) {
       const Bond& b = bonds_[q];
       const PairKinematics k =
@@ -519,42 +534,36 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
       const double ue = k.ux * k.ex + k.uy * k.ey;
       th += b.a * ue;
       dev += b.b * (k.ux * k.ux + k.uy * k.uy + ue * ue);
+      if (!plast) continue;
+      exx += b.a * k.ux * k.ex;
+      eyy += b.a * k.uy * k.ey;
+      exy += 0.5 * b.a * (k.ux * k.ey + k.uy * k.ex);
+      if (core_distance_ * k.inv > 1.0 && (b.a != 0.0 || b.b != 0.0)) {
+        const auto j = static_cast<std::size_t>(b.j);
+        const double kc = 2.0 * core_k_[i] * core_k_[j] / (core_k_[i] + core_k_[j]);
+        const double gap = core_distance_ - 1.0 / k.inv;
+        core += 0.25 * kc * gap * gap;
+      }
     }
     th *= d_over_n0_[i];
-    e[i] = ps.volume[i] * (0.5 * lambda_vol_[i] * th * th + 0.25 * dev);
-  }
-  if (plastic == nullptr || plastic->plastic_strain.empty()) return;
-  // s_i U_net,i + (1 - s_i) 1/2 eps : C eps - eps : C eps^p + 1/2 eps^p : C eps^p per
-  // particle: psi(eps, eps^p) + s_i (U_net,i - 1/2 eps : C eps), and half of each bonded
-  // pair's core energy.
-  std::vector<double> strain;
-  particle_strain(ps, strain, true);
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    double p[4];
-    current_plastic_strain(*plastic, i, ps.theta[i], p);
-    const double trp = p[0] + p[1] + p[3];
-    const double sxx = lambda_[i] * trp + 2 * mu_[i] * p[0], syy = lambda_[i] * trp + 2 * mu_[i] * p[1],
-                 sxy = 2 * mu_[i] * p[2], szz = lambda_[i] * trp + 2 * mu_[i] * p[3];
-    const double eps_sig = strain[3 * i] * sxx + strain[3 * i + 1] * syy + 2 * strain[3 * i + 2] * sxy;
-    const double p_sig = p[0] * sxx + p[1] * syy + 2 * p[2] * sxy + p[3] * szz;
-    const double* ei = &strain[3 * i];
-    const double tre = ei[0] + ei[1];
-    const double eps_c_eps = lambda_[i] * tre * tre + 2 * mu_[i] * (ei[0] * ei[0] + ei[1] * ei[1] + 2 * ei[2] * ei[2]);
-    e[i] = network_[i] * e[i] +
-           ps.volume[i] * ((1.0 - network_[i]) * 0.5 * eps_c_eps - eps_sig + 0.5 * p_sig);
-  }
-  update_half_angles(ps);
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
-      const Bond& b = bonds_[static_cast<std::size_t>(q)];
-      if (b.a == 0.0 && b.b == 0.0) continue;
-      const PairKinematics k = pair_at(ps, i, b, half_cos_.data(), half_sin_.data(), periodic_);
-      if (core_distance_ * k.inv <= 1.0) continue;
-      const auto j = static_cast<std::size_t>(b.j);
-      const double kc = 2.0 * core_k_[i] * core_k_[j] / (core_k_[i] + core_k_[j]);
-      const double gap = core_distance_ - 1.0 / k.inv;
-      e[i] += 0.25 * kc * gap * gap;
+    const double u_net = ps.volume[i] * (0.5 * lambda_vol_[i] * th * th + 0.25 * dev);
+    if (!plast) {
+      e[i] = u_net;
+      continue;
     }
+    const auto pi = static_cast<std::size_t>(i);
+    const double ei[3] = {plastic_dn_ * exx, plastic_dn_ * eyy, plastic_dn_ * exy};
+    double p[4];
+    current_plastic_strain(*plastic, pi, ps.theta[pi], p);
+    const double trp = p[0] + p[1] + p[3];
+    const double sxx = lambda_[pi] * trp + 2 * mu_[pi] * p[0], syy = lambda_[pi] * trp + 2 * mu_[pi] * p[1],
+                 sxy = 2 * mu_[pi] * p[2], szz = lambda_[pi] * trp + 2 * mu_[pi] * p[3];
+    const double eps_sig = ei[0] * sxx + ei[1] * syy + 2 * ei[2] * sxy;
+    const double p_sig = p[0] * sxx + p[1] * syy + 2 * p[2] * sxy + p[3] * szz;
+    const double tre = ei[0] + ei[1];
+    const double eps_c_eps = lambda_[pi] * tre * tre + 2 * mu_[pi] * (ei[0] * ei[0] + ei[1] * ei[1] + 2 * ei[2] * ei[2]);
+    e[pi] = network_[pi] * u_net + ps.volume[pi] * ((1.0 - network_[pi]) * 0.5 * eps_c_eps - eps_sig + 0.5 * p_sig) +
+            core;
   }
 }
 

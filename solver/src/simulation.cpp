@@ -1,6 +1,7 @@
 #include "embank/solver/simulation.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -17,6 +18,13 @@ namespace {
 
 constexpr std::size_t kBlock = 1024;  ///< reduction block: fixed, so sums do not depend on threads
 
+/// Seconds since `t`, and `t` moved to now: the phases of a step are timed back to back.
+double lap(std::chrono::steady_clock::time_point& t) {
+  const auto now = std::chrono::steady_clock::now();
+  const double d = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return d;
+}
 
 /// Highest natural frequency of the lattice operator for one material, by power iteration
 /// of M^-1 K (translations and spins) on a free patch: the highest mode is a
@@ -448,18 +456,30 @@ void Simulation::step(bool geostatic, bool record_energy) {
   const double alpha = geostatic ? 0.0 : alpha_;
   const double alpha_local = local_alpha_;
 
+  auto clock = std::chrono::steady_clock::now();
   // Energies at t_n need positions before the update.
   double strain_n = 0.0, work_gravity_n = 0.0;
   if (record_energy) {
     strain_n = op_->strain_energy(ps_, plastic_ptr());
     work_gravity_n = gravity_work();
+    times_.energy += lap(clock);
   }
 
   // Phase: forces at x_n, theta_n (damping on the rates at n - 1/2).
+  const double material_before = op_->material_seconds();
   op_->compute(ps_, beta, forces_, plastic_enabled_ ? &hook_ : nullptr);
+  const double material = op_->material_seconds() - material_before;
+  times_.plasticity += material;
+  times_.bonds += lap(clock) - material;
   const bool damped = !forces_.force_damp.empty();
   // Phase: contact between unbonded particles, added to the elastic force.
-  if (contact_) contact_->compute(ps_, *op_, dt, forces_.force);
+  if (contact_) {
+    const double rebuild_before = contact_->rebuild_seconds();
+    contact_->compute(ps_, *op_, dt, forces_.force);
+    const double rebuild = contact_->rebuild_seconds() - rebuild_before;
+    times_.neighbours += rebuild;
+    times_.contact += lap(clock) - rebuild;
+  }
 
   // Phase: walls to n + 1.
   Vec2 ref_v_old = Vec2::Zero(), ref_v_new = Vec2::Zero();
@@ -635,6 +655,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
   time_ += dt;
   ++steps_;
   ++total_steps_;
+  times_.update += lap(clock);
   if (bad >= 0) check_state(bad);
 
   // Phase: fracture. Particles whose return went to the apex cut their stretched bonds;
@@ -656,6 +677,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
         loss_fracture_ += before - op_->strain_energy(ps_, &plastic_);
       }
     }
+    times_.fracture += lap(clock);
   }
 }
 
@@ -698,6 +720,12 @@ double Simulation::gravity_work() const {
 }
 
 StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
+  // Observer calls are the output phase of phase_times().
+  const auto observe = [&](auto call) {
+    auto clock = std::chrono::steady_clock::now();
+    call(*obs);
+    times_.output += lap(clock);
+  };
   StageResult r;
   r.name = stage.name;
   r.type = stage.type;
@@ -715,7 +743,7 @@ StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
       const bool check = (r.steps + 1) % kCheckEvery == 0;
       step(true, check);
       ++r.steps;
-      if (obs && r.steps % 500 == 0) obs->on_progress(*this, 0.0);
+      if (obs && r.steps % 500 == 0) observe([&](Observer& o) { o.on_progress(*this, 0.0); });
       if (check) {
         const EnergyState e = energy();
         r.force_ratio = max_unbalanced_ / mean_weight;
@@ -726,7 +754,7 @@ StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
         }
       }
     }
-    if (obs) obs->on_snapshot(*this);
+    if (obs) observe([&](Observer& o) { o.on_snapshot(*this); });
     // Keep positions, rotations, bonds and stresses; restart motion and displacements.
     for (std::size_t i = 0; i < ps_.size(); ++i) {
       ps_.x_ref[i] = ps_.x[i];
@@ -772,8 +800,8 @@ StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
   };
   double next_history = next_multiple(h_int), next_snapshot = next_multiple(s_int);
   if (obs && first) {
-    obs->on_history(*this);
-    obs->on_snapshot(*this);
+    observe([&](Observer& o) { o.on_history(*this); });
+    observe([&](Observer& o) { o.on_snapshot(*this); });
   }
   constexpr int kSettleCheck = 25;
   for (std::int64_t k = 0; k < n_steps; ++k) {
@@ -791,14 +819,14 @@ StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
       if (vmax < stage.velocity_tolerance) last = true;
     }
     if (obs && (last || history_due)) {
-      obs->on_history(*this);
+      observe([&](Observer& o) { o.on_history(*this); });
       while (next_history <= time_ + 1e-12 * dt) next_history += h_int > 0.0 ? h_int : dt;
     }
     if (obs && !last && time_ >= next_snapshot - 1e-12 * dt) {
-      obs->on_snapshot(*this);
+      observe([&](Observer& o) { o.on_snapshot(*this); });
       while (next_snapshot <= time_ + 1e-12 * dt) next_snapshot += s_int;
     }
-    if (obs && (k % 256 == 255)) obs->on_progress(*this, t_end);
+    if (obs && (k % 256 == 255)) observe([&](Observer& o) { o.on_progress(*this, t_end); });
     if (last) break;
   }
   if (settle) {
@@ -809,7 +837,7 @@ StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
     r.converged = vmax < stage.velocity_tolerance;
   }
   r.t_end = time_;
-  if (obs && (r.steps > 0 || !first)) obs->on_snapshot(*this);
+  if (obs && (r.steps > 0 || !first)) observe([&](Observer& o) { o.on_snapshot(*this); });
   return r;
 }
 

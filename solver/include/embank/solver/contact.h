@@ -40,6 +40,8 @@ class ContactModel {
   /// Contacts in touch at each particle after the last compute.
   const std::vector<std::int32_t>& contact_count() const { return count_; }
   std::size_t rebuilds() const { return rebuilds_; }
+  /// Wall time spent so far rebuilding the pair list (neighbour search and merge) [s].
+  double rebuild_seconds() const { return rebuild_seconds_; }
   /// Largest overlap (d_c - d) / d_c of a touching pair in the last compute.
   double max_overlap() const;
 
@@ -58,6 +60,7 @@ class ContactModel {
   double dc_ = 0.0, skin_ = 0.0, zeta_ = 0.0, mu_ = 0.0;
   bool stale_ = true;
   std::size_t rebuilds_ = 0;
+  double rebuild_seconds_ = 0.0;
   std::vector<Vec2> x_built_;         ///< positions at the last rebuild
   std::vector<std::int64_t> offset_;  ///< candidate rows
   std::vector<std::int32_t> nbr_;

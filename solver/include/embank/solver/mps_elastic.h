@@ -154,13 +154,16 @@ class MpsElasticOperator {
   /// The n0_i each particle is normalised with.
   const std::vector<double>& particle_n0() const { return n0_i_; }
   double re() const { return re_; }
+  /// Wall time spent so far in compute() on the material models (the return map) and the
+  /// plastic stress Q_i, between the two bond passes [s]; zero without plasticity.
+  double material_seconds() const { return material_seconds_; }
 
  private:
   template <bool kPeriodic, bool kDamped, bool kPlastic>
   void compute_impl(const ParticleSet& ps, double beta, ForceField& out, const PlasticityHook* plastic) const;
-  /// cos and sin of theta_i / 2 into half_cos_, half_sin_ (serial; for the helper passes).
+  /// cos and sin of theta_i / 2 into half_cos_, half_sin_ (for the helper passes).
   void update_half_angles(const ParticleSet& ps) const;
-  /// Particle strain eps_i (3 per particle, current frame), serial helper for outputs.
+  /// Particle strain eps_i (3 per particle, current frame), helper for outputs and cutting.
   void particle_strain(const ParticleSet& ps, std::vector<double>& strain, bool plastic_normalisation) const;
 
   std::vector<std::int64_t> offset_;  ///< CSR row starts, size n + 1
@@ -179,6 +182,7 @@ class MpsElasticOperator {
   bool reduced_network_ = false;      ///< some s_i < 1: only valid with the plasticity hook
   double plastic_dn_ = 0.0;           ///< d / n0 (interior) of the plastic branch
   mutable std::vector<double> half_cos_, half_sin_;  ///< cos, sin of theta_i / 2 (scratch)
+  mutable double material_seconds_ = 0.0;  ///< see material_seconds()
   PeriodicX periodic_;
   double re_ = 0.0, n0_ = 0.0;
 };

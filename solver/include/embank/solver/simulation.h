@@ -6,6 +6,7 @@
 //   update      gravity, mass-proportional (or geostatic local) damping, leapfrog form of
 //               the position Verlet (13)-(16), energy bookkeeping, bounds/NaN check
 //   output      histories and snapshots at their intervals (through the Observer)
+// phase_times() says where the time went (bonds, plasticity, contact, update, ...).
 // A scene pays only for what it uses: no damping terms when h = 0, no periodic image
 // test when the domain is not periodic.
 
@@ -78,6 +79,22 @@ struct StageResult {
   bool converged = true;   ///< geostatic: tolerances met; settle: motion died out
   double force_ratio = 0.0, kinetic_ratio = 0.0;  ///< geostatic, at the end
   double max_speed = 0.0;  ///< settle: fastest soil particle relative to the base at the end [m/s]
+};
+
+/// Wall time spent in each phase of the time loop since the simulation was built [s]
+/// (steady clock, master thread; a phase ends at the barrier of its last parallel loop).
+struct PhaseTimes {
+  double bonds = 0.0;       ///< the bond operator's two passes: forces, torques, damping
+  double plasticity = 0.0;  ///< the material models' return map and the plastic stress
+  double neighbours = 0.0;  ///< rebuilds of the contact pair list (the bond list is fixed)
+  double contact = 0.0;     ///< contact forces between unbonded particles
+  double update = 0.0;      ///< walls, sides, integration, bounds check
+  double fracture = 0.0;    ///< bond cutting
+  double energy = 0.0;      ///< energy bookkeeping on the steps that record it
+  double output = 0.0;      ///< the observer: histories, snapshots, progress
+  double total() const {
+    return bonds + plasticity + neighbours + contact + update + fracture + energy + output;
+  }
 };
 
 class Simulation;
@@ -161,6 +178,8 @@ class Simulation {
   bool cutting() const { return cutting_enabled_; }
   const PlasticState& plastic_state() const { return plastic_; }
   std::size_t bonds_cut() const { return bonds_cut_; }
+  /// Where the time of the steps and stages so far went.
+  const PhaseTimes& phase_times() const { return times_; }
   /// The contact model, or nullptr when the scene runs none.
   const ContactModel* contact() const { return contact_.get(); }
   /// Soil particles on roller or dashpot sides (scene.h SideBoundary), and the pairs of
@@ -272,6 +291,7 @@ class Simulation {
   bool hold_walls_ = false;
   bool clock_started_ = false; ///< a dynamic stage has run (later ones continue its clock)
   Vec2 base_d_ref_ = Vec2::Zero();  ///< reference wall displacement when x_ref was set
+  PhaseTimes times_;
 };
 
 }  // namespace embank::solver

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The standard levee benchmark (issue 6): scenes/levee/levee.toml at the given lattice
+# spacings, every stage (geostatic, the 20 s dynamic stage, settle), 2 threads unless
+# THREADS says otherwise. Prints a Markdown table for docs/performance.md: particles,
+# steps, dt, wall time of the stages and where it went (solver PhaseTimes).
+#
+#   bench/run_levee.sh 0.25 0.1            # the issue's two resolutions
+#   DYNAMIC_S=2 bench/run_levee.sh 0.1     # the dynamic stage cut to 2 s (rate only)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+embank=build/bin/embank
+py=/usr/bin/python3
+threads=${THREADS:-2}
+work=$(mktemp -d /tmp/embank_levee_bench.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+[ $# -gt 0 ] || set -- 0.25
+echo "| l0 [m] | particles | steps (geostatic, dynamic, settle) | dt [s] | stages wall [s] | particle-steps/s | bonds | plasticity | contact | update | energy | output |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+for l0 in "$@"; do
+  scene="$work/levee_$l0.toml"
+  sed -e "s/^l0 = [0-9.]*/l0 = $l0/" scenes/levee/levee.toml > "$scene"
+  grep -q "^l0 = $l0\$\|^l0 = $l0 " "$scene" || { echo "run_levee.sh: no l0 line replaced in scenes/levee/levee.toml" >&2; exit 2; }
+  if [ -n "${DYNAMIC_S:-}" ]; then
+    sed -i -e "s/^duration = 20.0 .*/duration = $DYNAMIC_S/" "$scene"
+    grep -q "^duration = $DYNAMIC_S\$" "$scene" || { echo "run_levee.sh: no dynamic duration replaced" >&2; exit 2; }
+  fi
+  "$embank" run "$scene" -o "$work/out_$l0" --threads "$threads" --json --no-progress --no-report 2>"$work/log_$l0" |
+    "$py" -c "
+import json, sys
+o = json.load(sys.stdin)
+st = {s['name']: s['steps'] for s in o['stages']}
+w = o['stages_wall_s']
+p = o['phase_wall_s']
+pc = lambda *k: '%.0f %%' % (100 * sum(p[x] for x in k) / w)
+print('| $l0 | %d | %d (%s) | %.3g | %.1f | %.3g | %s | %s | %s | %s | %s | %s |' % (
+    o['particles'], o['steps'], ', '.join(str(st.get(n, 0)) for n in ('geostatic', 'dynamic', 'settle')),
+    o['dt_s'], w, o['particle_steps_per_s'], pc('bonds_s'), pc('plasticity_s'),
+    pc('contact_s', 'neighbours_s'), pc('update_s', 'fracture_s'), pc('energy_s'), pc('output_s')))
+"
+done
