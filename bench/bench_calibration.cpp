@@ -42,7 +42,14 @@ int main(int argc, char** argv) {
   s.geometry.base.motion.amplitude = 0.2 * 9.81;
   s.geometry.base.motion.frequency = 2.0;
   s.geometry.base.motion.duration = 4.0;
-  s.time.duration = 5.0;
+  // The levee's stages, shortened: geostatic, then a 5 s dynamic stage (no settle).
+  std::vector<StageSpec> stages;
+  for (const StageSpec& st : s.stages) {
+    if (st.type == StageType::kSettle) continue;
+    stages.push_back(st);
+    if (st.type == StageType::kDynamic) stages.back().duration = 5.0;
+  }
+  s.stages = stages;
   s.output.history_interval = 0.02;
   s.output.snapshot_interval = 0.0;
   validate_scene(s);

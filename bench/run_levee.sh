@@ -5,7 +5,7 @@
 # steps, dt, wall time of the stages and where it went (solver PhaseTimes).
 #
 #   bench/run_levee.sh 0.25 0.1            # the issue's two resolutions
-#   DYNAMIC_S=2 bench/run_levee.sh 0.1     # the dynamic stage cut to 2 s (rate only)
+#   DYNAMIC_S=1 SETTLE_S=0.2 bench/run_levee.sh 0.1   # stages cut short (rate and dt only)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 embank=build/bin/embank
@@ -23,6 +23,10 @@ for l0 in "$@"; do
   if [ -n "${DYNAMIC_S:-}" ]; then
     sed -i -e "s/^duration = 20.0 .*/duration = $DYNAMIC_S/" "$scene"
     grep -q "^duration = $DYNAMIC_S\$" "$scene" || { echo "run_levee.sh: no dynamic duration replaced" >&2; exit 2; }
+  fi
+  if [ -n "${SETTLE_S:-}" ]; then
+    sed -i -e "s/^duration = 5.0 .*/duration = $SETTLE_S/" "$scene"
+    grep -q "^duration = $SETTLE_S\$" "$scene" || { echo "run_levee.sh: no settle duration replaced" >&2; exit 2; }
   fi
   "$embank" run "$scene" -o "$work/out_$l0" --threads "$threads" --json --no-progress --no-report 2>"$work/log_$l0" |
     "$py" -c "

@@ -204,20 +204,32 @@ class Evaluator {
       }
     }
     HistoryRecorder rec(mons, base);
-    if (s.geostatic.enabled) sim.run_geostatic(nullptr);
-    // Surface particles at the start of the dynamic stage: the highest soil particle of
-    // each l0-wide column.
-    const double l0 = s.lattice.l0;
-    std::map<long, std::size_t> top;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-      if (!ps.is_soil(i)) continue;
-      const long bin = std::lround(std::floor(ps.x[i].x() / l0));
-      auto it = top.find(bin);
-      if (it == top.end() || ps.x[i].y() > ps.x[it->second].y()) top[bin] = i;
-    }
+    // Surface particles at the start of the first dynamic stage: the highest soil particle
+    // of each l0-wide column.
     std::vector<std::size_t> surface;
-    for (const auto& [bin, i] : top) surface.push_back(i);
-    sim.run_dynamic(&rec);
+    const auto take_surface = [&] {
+      const double l0 = s.lattice.l0;
+      std::map<long, std::size_t> top;
+      for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (!ps.is_soil(i)) continue;
+        const long bin = std::lround(std::floor(ps.x[i].x() / l0));
+        auto it = top.find(bin);
+        if (it == top.end() || ps.x[i].y() > ps.x[it->second].y()) top[bin] = i;
+      }
+      for (const auto& [bin, i] : top) surface.push_back(i);
+    };
+    // The scene's stages ([[stages]], or [geostatic] then [time]); the histories are
+    // recorded from the first dynamic stage on, on its clock.
+    bool surface_taken = false;
+    for (const StageSpec& st : s.run_stages()) {
+      const bool geostatic = st.type == StageType::kGeostatic;
+      if (!geostatic && !surface_taken) {
+        take_surface();
+        surface_taken = true;
+      }
+      sim.run_stage(st, geostatic ? nullptr : &rec);
+    }
+    if (!surface_taken) take_surface();
 
     std::vector<double> out;
     std::size_t m = 0;

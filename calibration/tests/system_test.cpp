@@ -87,6 +87,39 @@ TEST(SystemCalibration, SimulatedObservationsDoNotDependOnThreads) {
   EXPECT_GT(peak, 1e-4);
 }
 
+// A scene with [[stages]] (as the standard levee has) is simulated through its stages:
+// the same observations as the same stages given by [geostatic] and [time]; a settle stage
+// after the dynamic one adds to the histories and moves the residual.
+TEST(SystemCalibration, SceneStagesAreRun) {
+  const auto p = problem_with({{ParameterKind::kCohesion, "fill", 0.0, 1e5}});
+  const auto a = simulate_observations(p, {3000.0}, 0.0, 1);
+  SystemProblem q = p;
+  Scene& s = q.runs[0].scene;
+  StageSpec geo;
+  geo.type = StageType::kGeostatic;
+  geo.name = "geostatic";
+  geo.force_tolerance = s.geostatic.force_tolerance;
+  geo.kinetic_tolerance = s.geostatic.kinetic_tolerance;
+  StageSpec dyn;
+  dyn.type = StageType::kDynamic;
+  dyn.name = "dynamic";
+  dyn.duration = s.time.duration;
+  s.geostatic.enabled = false;
+  s.time.duration = 0.0;
+  s.stages = {geo, dyn};
+  validate_scene(s);
+  EXPECT_EQ(simulate_observations(q, {3000.0}, 0.0, 1), a);
+  StageSpec settle;
+  settle.type = StageType::kSettle;
+  settle.name = "settle";
+  settle.duration = 0.5;
+  s.stages.push_back(settle);
+  validate_scene(s);
+  const auto c = simulate_observations(q, {3000.0}, 0.0, 1);
+  ASSERT_EQ(c.size(), a.size());
+  EXPECT_NE(c[15], a[15]);  // the residual is taken at the end of the settle stage
+}
+
 TEST(SystemCalibration, ProblemChecksNameTheKey) {
   auto p = problem_with({{ParameterKind::kCohesion, "nosuch", 0.0, 1e5}});
   p.starts = {{3000.0}};

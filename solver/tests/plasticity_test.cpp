@@ -110,6 +110,60 @@ TEST(Plasticity, NetworkEnergyBoundsParticleStrainEnergy) {
   }
 }
 
+// The stiffness-proportional damping of the plastic branch (the full network on the rates,
+// whatever the network share s) is a dissipation function's gradient: symmetric in the
+// rates and never producing energy; at s = 1 it is the elastic branch's damping. At the
+// undeformed state with random velocities and spins.
+TEST(Plasticity, DampingIsSymmetricAndDissipative) {
+  Block b = make_block(LatticeType::kHexagonal, 12, 10);
+  const double e = 3.0, nu = 0.3, beta = 0.01;
+  const auto model = make_material_model(never_yields(e, nu));
+  PlasticState st;
+  st.resize(b.ps.size());
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const std::size_t n = b.ps.size();
+  std::vector<Vec2> v1(n), v2(n);
+  std::vector<double> w1(n), w2(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    v1[i] = Vec2(u(rng), u(rng));
+    v2[i] = Vec2(u(rng), u(rng));
+    w1[i] = u(rng);
+    w2[i] = u(rng);
+  }
+  const auto damping = [&](const MpsElasticOperator& op, const std::vector<Vec2>& v, const std::vector<double>& w,
+                           bool plastic) {
+    b.ps.v = v;
+    b.ps.omega = w;
+    PlasticityHook hook{{model.get()}, &st};
+    ForceField f;
+    op.compute(b.ps, beta, f, plastic ? &hook : nullptr);
+    return f;
+  };
+  // <rates a, damping force of rates b>
+  const auto dot = [&](const ForceField& f, const std::vector<Vec2>& v, const std::vector<double>& w) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < n; ++i) d += f.force_damp[i].dot(v[i]) + f.torque_damp[i] * w[i];
+    return d;
+  };
+  for (double share : {0.01, 0.3}) {
+    MpsElasticOperator op(b.ps, {ElasticConstants::from_young(e, nu, share)}, b.re, b.n0, PeriodicX{},
+                          OperatorForm::kCorrected, NumberDensity::kParticle);
+    const ForceField f1 = damping(op, v1, w1, true), f2 = damping(op, v2, w2, true);
+    const double a = dot(f1, v2, w2), c = dot(f2, v1, w1);
+    EXPECT_NEAR(a, c, 1e-12 * (std::abs(a) + std::abs(c))) << "s = " << share;
+    EXPECT_LT(dot(f1, v1, w1), 0.0) << "s = " << share;
+    EXPECT_LT(dot(f2, v2, w2), 0.0) << "s = " << share;
+  }
+  MpsElasticOperator full(b.ps, {ElasticConstants::from_young(e, nu)}, b.re, b.n0, PeriodicX{},
+                          OperatorForm::kCorrected, NumberDensity::kParticle);
+  const ForceField fp = damping(full, v1, w1, true), fe = damping(full, v1, w1, false);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_NEAR((fp.force_damp[i] - fe.force_damp[i]).norm(), 0.0, 1e-12 * (1 + fe.force_damp[i].norm())) << i;
+    EXPECT_NEAR(fp.torque_damp[i], fe.torque_damp[i], 1e-12 * (1 + std::abs(fe.torque_damp[i]))) << i;
+  }
+}
+
 // Cutting bonds shifts the plastic strain of the particles that lost them so that their
 // stress is unchanged: a cut moves deformation between bonds, it does not load particles.
 // In a uniformly stretched block the energy released is positive and small.
