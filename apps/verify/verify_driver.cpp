@@ -158,10 +158,23 @@ int run_verify(const DriverOptions& opt) {
     nlohmann::json out;
     if (std::ifstream in(regression_file(opt)); in) out = nlohmann::json::parse(in, nullptr, false);
     if (out.is_discarded() || !out.is_object()) out = nlohmann::json::object();
-    out["provenance"] = std::string("embank verify --all --quick --update-regression, code ") + git_describe() +
-                        "; values are the coarsest resolution of each case. Tolerances: 1e-5 relative "
-                        "(1e-12 absolute for round-off quantities below 1e-9), loose enough for compiler and "
-                        "libm differences, tight enough to catch any change of the method.";
+    // The provenance says which run wrote which values: a full run starts it afresh, a run
+    // of some cases adds a clause naming them.
+    const std::string rule =
+        "values are the coarsest resolution of each case. Tolerances: 1e-5 relative (1e-12 absolute for "
+        "round-off quantities below 1e-9), loose enough for compiler and libm differences, tight enough to "
+        "catch any change of the method.";
+    if (opt.all || !out.contains("provenance") || !out["provenance"].is_string()) {
+      out["provenance"] = std::string("embank verify --all --quick --update-regression, code ") + git_describe() + "; " + rule;
+    } else {
+      std::string names;
+      for (const Case* c : chosen) names += (names.empty() ? "" : " ") + c->name;
+      std::string old = out["provenance"].get<std::string>();
+      if (const auto at = old.find(rule); at != std::string::npos) old.erase(at);
+      while (!old.empty() && (old.back() == ' ' || old.back() == ';')) old.pop_back();
+      out["provenance"] = old + "; " + names + " merged from embank verify " + names +
+                          " --quick --update-regression, code " + git_describe() + "; " + rule;
+    }
     for (const auto& r : rows) {
       // Round-off quantities (near zero) get an absolute tolerance, the rest a relative one.
       const bool abs_q = std::abs(r.value) < 1e-9;
