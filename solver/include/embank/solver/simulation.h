@@ -92,9 +92,6 @@ struct PhaseTimes {
   double fracture = 0.0;    ///< bond cutting
   double energy = 0.0;      ///< energy bookkeeping on the steps that record it
   double output = 0.0;      ///< the observer: histories, snapshots, progress
-  double total() const {
-    return bonds + plasticity + neighbours + contact + update + fracture + energy + output;
-  }
 };
 
 class Simulation;
