@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <utility>
 
 #include "embank/calibration/damping.h"
 #include "embank/seismic/spectrum.h"
@@ -18,6 +20,28 @@ constexpr double kBandZ = 1.959964;
 json base(const char* kind, const char* xn, const char* xu, const char* yn, const char* yu, bool xlog, bool ylog) {
   return {{"kind", kind}, {"x_name", xn}, {"x_unit", xu}, {"y_name", yn}, {"y_unit", yu}, {"x_log", xlog},
           {"y_log", ylog}};
+}
+
+using Model = std::function<double(const std::vector<double>&, double)>;
+
+/// The model at xs with the start and with the fitted parameters.
+std::pair<std::vector<double>, std::vector<double>> start_and_fitted(const Model& model, const FitResult& fit,
+                                                                     const std::vector<double>& xs) {
+  std::vector<double> s, f;
+  for (double x : xs) {
+    s.push_back(model(fit.start, x));
+    f.push_back(model(fit.values, x));
+  }
+  return {s, f};
+}
+
+/// The data points of a plot: x, the measurements and the model before and after the fit.
+void set_data(json& j, const std::vector<double>& x, const std::vector<double>& measured,
+              const std::vector<double>& start, const std::vector<double>& fitted) {
+  j["x"] = x;
+  j["measured"] = measured;
+  j["start_at_data"] = start;
+  j["fitted_at_data"] = fitted;
 }
 
 }  // namespace
@@ -56,15 +80,8 @@ json strength_plot(const std::vector<double>& x, const std::vector<double>& y, c
               : base("strength", "sigma3", "Pa", "sigma1", "Pa", false, false);
   const auto& f = r.fit;
   auto model = [&](const std::vector<double>& p, double xi) { return mohr_coulomb_failure(test, xi, p[0], p[1]); };
-  std::vector<double> sd, sf;
-  for (double xi : x) {
-    sd.push_back(model(f.start, xi));
-    sf.push_back(model(f.values, xi));
-  }
-  j["x"] = x;
-  j["measured"] = y;
-  j["start_at_data"] = sd;
-  j["fitted_at_data"] = sf;
+  const auto [sd, sf] = start_and_fitted(model, f, x);
+  set_data(j, x, y, sd, sf);
   const double xmax = 1.1 * *std::max_element(x.begin(), x.end());
   std::vector<double> cx, cs, cf, lo, hi;
   const bool band = !covariance(f).empty();
@@ -91,15 +108,9 @@ json strength_plot(const std::vector<double>& x, const std::vector<double>& y, c
 
 json free_vibration_plot(const std::vector<double>& t, const std::vector<double>& y, const FitResult& fit) {
   json j = base("free_vibration", "t", "s", "response", "record unit", false, false);
-  std::vector<double> sd, sf;
-  for (double ti : t) {
-    sd.push_back(free_vibration_response(ti - t.front(), fit.start.data()));
-    sf.push_back(free_vibration_response(ti - t.front(), fit.values.data()));
-  }
-  j["x"] = t;
-  j["measured"] = y;
-  j["start_at_data"] = sd;
-  j["fitted_at_data"] = sf;
+  auto model = [&](const std::vector<double>& p, double ti) { return free_vibration_response(ti - t.front(), p.data()); };
+  const auto [sd, sf] = start_and_fitted(model, fit, t);
+  set_data(j, t, y, sd, sf);
   j["curve"] = {{"x", t}, {"start", sd}, {"fitted", sf}};
   return j;
 }
@@ -108,22 +119,12 @@ json transfer_function_plot(const std::vector<double>& f_hz, const std::vector<d
                             const FitResult& fit) {
   json j = base("transfer_function", "f", "Hz", "|H|", "-", false, false);
   auto model = [](const std::vector<double>& p, double f) { return transmissibility(f, p[1], p[0]); };
-  std::vector<double> sd, sf;
-  for (double f : f_hz) {
-    sd.push_back(model(fit.start, f));
-    sf.push_back(model(fit.values, f));
-  }
-  j["x"] = f_hz;
-  j["measured"] = amplification;
-  j["start_at_data"] = sd;
-  j["fitted_at_data"] = sf;
-  std::vector<double> cx, cs, cf;
+  const auto [sd, sf] = start_and_fitted(model, fit, f_hz);
+  set_data(j, f_hz, amplification, sd, sf);
+  std::vector<double> cx;
   const double a = f_hz.front(), b = f_hz.back();
-  for (int i = 0; i < 400; ++i) {
-    cx.push_back(a + (b - a) * i / 399.0);
-    cs.push_back(model(fit.start, cx.back()));
-    cf.push_back(model(fit.values, cx.back()));
-  }
+  for (int i = 0; i < 400; ++i) cx.push_back(a + (b - a) * i / 399.0);
+  const auto [cs, cf] = start_and_fitted(model, fit, cx);
   j["curve"] = {{"x", cx}, {"start", cs}, {"fitted", cf}};
   return j;
 }
@@ -143,10 +144,7 @@ json response_spectrum_plot(const seismic::Record& record, const std::vector<dou
   for (auto& v : meas) v /= seismic::kStandardGravity;
   const auto sd = sa_g(fit.start[0]);
   const auto sf = sa_g(fit.values[0]);
-  j["x"] = periods_s;
-  j["measured"] = meas;
-  j["start_at_data"] = sd;
-  j["fitted_at_data"] = sf;
+  set_data(j, periods_s, meas, sd, sf);
   j["curve"] = {{"x", periods_s}, {"start", sd}, {"fitted", sf}};
   return j;
 }

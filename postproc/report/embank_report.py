@@ -87,6 +87,21 @@ def write_page(outpath, title, parts):
     os.replace(tmp, outpath)
 
 
+def ux_uy_figure(curves, style="-"):
+    """Two panels, ux over uy, against time: curves is a list of (label, t, ux, uy)."""
+    fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    for label, t, ux, uy in curves:
+        axs[0].plot(t, ux, style, label=label)
+        axs[1].plot(t, uy, style, label=label)
+    axs[0].set_ylabel("ux [m]")
+    axs[1].set_ylabel("uy [m]")
+    axs[1].set_xlabel("time [s]")
+    axs[0].legend(fontsize=7, ncol=3)
+    for a in axs:
+        a.grid(alpha=0.3)
+    return fig
+
+
 def snapshots(f):
     """The readable snapshots in order. A run killed while writing can leave the last group
     listed but not on disk (HDF5 "addr overflow"): it and any after it are skipped."""
@@ -296,33 +311,15 @@ def main(argv):
             data = np.genfromtxt(csv, delimiter=",", names=True, dtype=None, encoding="utf-8")
             names = [n for n in data.dtype.names if n.endswith("_ux_m")]
             if data.size > 0 and names:
-                fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
                 tt = np.atleast_1d(data["time_s"])
-                for n in names:
-                    base = n[:-5]
-                    axs[0].plot(tt, np.atleast_1d(data[base + "_ux_m"]), ".-", label=base)
-                    axs[1].plot(tt, np.atleast_1d(data[base + "_uy_m"]), ".-", label=base)
-                axs[0].set_ylabel("ux [m]")
-                axs[1].set_ylabel("uy [m]")
-                axs[1].set_xlabel("time [s]")
-                axs[0].legend(fontsize=7, ncol=3)
-                for a in axs:
-                    a.grid(alpha=0.3)
+                fig = ux_uy_figure([(n[:-5], tt, np.atleast_1d(data[n[:-5] + "_ux_m"]),
+                                     np.atleast_1d(data[n[:-5] + "_uy_m"])) for n in names], ".-")
                 parts.append(figure("residual", "Displacement relative to the base, at the snapshots", fig,
                                     "CSV: residual_displacements.csv"))
         mons = [n for n in (f["histories/monitors"] if "histories/monitors" in f else [])]
         if mons:
-            fig, axs = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
-            for n in mons:
-                g = f["histories/monitors"][n]
-                axs[0].plot(g["time"][...], g["ux"][...], label=n)
-                axs[1].plot(g["time"][...], g["uy"][...], label=n)
-            axs[0].set_ylabel("ux [m]")
-            axs[1].set_ylabel("uy [m]")
-            axs[1].set_xlabel("time [s]")
-            axs[0].legend(fontsize=7, ncol=3)
-            for a in axs:
-                a.grid(alpha=0.3)
+            g = f["histories/monitors"]
+            fig = ux_uy_figure([(n, g[n]["time"][...], g[n]["ux"][...], g[n]["uy"][...]) for n in mons])
             parts.append(figure("monitors", "Monitor displacement histories", fig,
                                 "as recorded (histories/monitors, absolute, re-referenced after the geostatic "
                                 "stage); CSV: histories/monitors_*.csv"))

@@ -102,6 +102,22 @@ std::vector<T> read_dataset(hid_t file, const std::string& path, hid_t mem, std:
   return out;
 }
 
+/// The names of the links in group `path` (in name order); empty when it cannot be opened.
+std::vector<std::string> child_names(hid_t file, const std::string& path) {
+  std::vector<std::string> kids;
+  const hid_t g = H5Gopen2(file, path.c_str(), H5P_DEFAULT);
+  if (g < 0) return kids;
+  H5G_info_t info;
+  H5Gget_info(g, &info);
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    char name[256] = {0};
+    if (H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT) >= 0)
+      kids.emplace_back(name);
+  }
+  H5Gclose(g);
+  return kids;
+}
+
 std::vector<Vec2d> to_vec2(const std::vector<double>& v, std::size_t cols) {
   std::vector<Vec2d> out;
   if (cols < 2) return out;
@@ -136,13 +152,8 @@ ResultsReader::ResultsReader(const std::filesystem::path& h5) : path_(h5) {
   zone_names_ = read_string_array_attr(pg, "zone_names");
   H5Gclose(pg);
   if (exists(file_, "snapshots")) {
-    const hid_t g = H5Gopen2(file_, "snapshots", H5P_DEFAULT);
-    H5G_info_t info;
-    H5Gget_info(g, &info);
-    for (hsize_t i = 0; i < info.nlinks; ++i) {
-      char name[64] = {0};
-      if (H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT) < 0) continue;
-      const hid_t s = H5Gopen2(g, name, H5P_DEFAULT);
+    for (const std::string& name : child_names(file_, "snapshots")) {
+      const hid_t s = H5Gopen2(file_, ("snapshots/" + name).c_str(), H5P_DEFAULT);
       if (s < 0) continue;
       SnapshotInfo si;
       si.name = name;
@@ -152,7 +163,6 @@ ResultsReader::ResultsReader(const std::filesystem::path& h5) : path_(h5) {
       H5Gclose(s);
       snapshots_.push_back(si);
     }
-    H5Gclose(g);
     std::sort(snapshots_.begin(), snapshots_.end(),
               [](const SnapshotInfo& a, const SnapshotInfo& b) { return std::stoll(a.name) < std::stoll(b.name); });
   }
@@ -201,19 +211,8 @@ std::vector<std::string> ResultsReader::series() const {
   std::vector<std::string> out;
   if (!exists(file_, "histories")) return out;
   std::function<void(const std::string&)> walk = [&](const std::string& path) {
-    const hid_t g = H5Gopen2(file_, path.c_str(), H5P_DEFAULT);
-    if (g < 0) return;
-    H5G_info_t info;
-    H5Gget_info(g, &info);
-    std::vector<std::string> kids;
-    for (hsize_t i = 0; i < info.nlinks; ++i) {
-      char name[256] = {0};
-      if (H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT) >= 0)
-        kids.emplace_back(name);
-    }
-    H5Gclose(g);
     bool has_time = false;
-    for (const std::string& k : kids) {
+    for (const std::string& k : child_names(file_, path)) {
       H5O_info_t oi;
       if (H5Oget_info_by_name(file_, (path + "/" + k).c_str(), &oi, H5P_DEFAULT) < 0) continue;
       if (oi.type == H5O_TYPE_GROUP) walk(path + "/" + k);
@@ -229,17 +228,7 @@ std::map<std::string, std::vector<double>> ResultsReader::history(const std::str
   std::map<std::string, std::vector<double>> out;
   const std::string path = "histories/" + series;
   if (!exists(file_, path + "/time")) return out;
-  const hid_t g = H5Gopen2(file_, path.c_str(), H5P_DEFAULT);
-  H5G_info_t info;
-  H5Gget_info(g, &info);
-  std::vector<std::string> kids;
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    char name[256] = {0};
-    if (H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, i, name, sizeof name, H5P_DEFAULT) >= 0)
-      kids.emplace_back(name);
-  }
-  H5Gclose(g);
-  for (const std::string& k : kids) {
+  for (const std::string& k : child_names(file_, path)) {
     H5O_info_t oi;
     if (H5Oget_info_by_name(file_, (path + "/" + k).c_str(), &oi, H5P_DEFAULT) < 0 || oi.type != H5O_TYPE_DATASET)
       continue;
