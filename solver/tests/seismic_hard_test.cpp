@@ -9,6 +9,7 @@
 
 #include "embank/core/error.h"
 #include "embank/solver/simulation.h"
+#include "test_stages.h"
 
 namespace embank::solver {
 namespace {
@@ -26,13 +27,7 @@ MaterialSpec make_material(const std::string& name, const std::string& model, do
   return m;
 }
 
-StageSpec stage(StageType type, double duration) {
-  StageSpec st;
-  st.type = type;
-  st.name = type == StageType::kDynamic ? "dynamic" : type == StageType::kSettle ? "settle" : "geostatic";
-  st.duration = duration;
-  return st;
-}
+using testing::stage;
 
 // ---- Hard cases (issue 6): a small embankment of rectangles on a foundation, coarse -------
 

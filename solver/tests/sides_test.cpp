@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "embank/solver/simulation.h"
+#include "test_stages.h"
 
 namespace embank::solver {
 namespace {
@@ -47,14 +48,10 @@ Scene layer(double l0, double x_lo, double x_hi, double h, SideBoundary side, co
   return s;
 }
 
+/// The shared stage with this file's geostatic kinetic tolerance.
 StageSpec stage(StageType type, double duration) {
-  StageSpec st;
-  st.type = type;
-  st.name = type == StageType::kDynamic ? "dynamic" : type == StageType::kSettle ? "settle" : "geostatic";
-  st.duration = duration;
-  st.force_tolerance = 1e-5;
+  StageSpec st = testing::stage(type, duration);
   st.kinetic_tolerance = 1e-9;
-  st.max_steps = 200000;
   return st;
 }
 

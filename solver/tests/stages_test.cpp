@@ -7,6 +7,7 @@
 
 #include "embank/core/error.h"
 #include "embank/solver/simulation.h"
+#include "test_stages.h"
 
 namespace embank::solver {
 namespace {
@@ -58,13 +59,7 @@ Scene layer_scene(double l0, const MotionSpec& motion) {
   return s;
 }
 
-StageSpec stage(StageType type, double duration) {
-  StageSpec st;
-  st.type = type;
-  st.name = type == StageType::kDynamic ? "dynamic" : type == StageType::kSettle ? "settle" : "geostatic";
-  st.duration = duration;
-  return st;
-}
+using testing::stage;
 
 TEST(Stages, SettleHoldsTheBaseAndEndsWhenTheMotionDiesOut) {
   MotionSpec m;
