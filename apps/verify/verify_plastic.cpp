@@ -2,12 +2,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <numbers>
 
 #include "embank/solver/drucker_prager.h"
 #include "embank/core/error.h"
 #include "embank/geometry/build.h"
+#include "embank/seismic/newmark.h"
+#include "embank/seismic/processing.h"
+#include "embank/seismic/synth.h"
 #include "embank/solver/simulation.h"
 #include "embank/solver/strength_reduction.h"
 #include "verify.h"
@@ -100,33 +104,40 @@ std::vector<Row> run_element(bool quick) {
     const double dt = sim.time_step().dt;
     const auto steps = static_cast<std::int64_t>(s.time.duration / dt);
     double worst_f = -1e300;
+    // The check is taken while the top wall still shears the block (b = 0.8: the rate is
+    // 0.96 of its mean), not at the end of the ramp, where the rate falls to zero and the
+    // particles unload from the yield surface by a fraction of a percent.
+    const auto check_step = static_cast<std::int64_t>((t_comp + 0.8 * t_shear) / dt);
+    solver::SnapshotFields f;
+    std::vector<std::uint8_t> flowing_at_check;
     for (std::int64_t k = 0; k < steps; ++k) {
       sim.step(false, false);
       const auto& st = sim.plastic_state();
       for (std::size_t i = 0; i < st.yield_ratio.size(); ++i) worst_f = std::max(worst_f, st.yield_ratio[i]);
+      if (k == check_step) {
+        sim.snapshot_fields(f);
+        flowing_at_check = st.yielding;
+      }
     }
-    solver::SnapshotFields f;
-    sim.snapshot_fields(f);
     const auto& ps = sim.particles();
     const double re = s.lattice.re_ratio * l0;
-    // The shear localises in a band (psi < phi: the tangent loses ellipticity) and the rest
-    // of the block unloads elastically, so the check is each particle in plastic flow at the
-    // end (its last return was plastic, f = 0) against Mohr-Coulomb: the plane-strain fit
-    // meets it only when sigma_zz has its flow value (validation.md item 6).
-    const auto& st = sim.plastic_state();
+    // The shear localises (psi < phi: the tangent loses ellipticity) and part of the block
+    // unloads elastically, so the check is each interior particle in plastic flow (its
+    // return was plastic) against Mohr-Coulomb: the plane-strain fit meets it only when
+    // sigma_zz has its flow value (validation.md item 6).
     double particle_mc = 0.0;
     std::size_t flowing = 0, interior = 0;
     for (std::size_t i = 0; i < ps.size(); ++i) {
       if (!ps.is_soil(i) || ps.x0[i].y() < re || ps.x0[i].y() > height - re) continue;
       ++interior;
-      if (st.yield_ratio[i] < -1e-9) continue;
+      if (!flowing_at_check[i]) continue;
       const double* q = &f.stress[4 * i];
       const double r_i = std::hypot(0.5 * (q[0] - q[1]), q[2]);
       const double mc_i = c * std::cos(phi * kDeg) - 0.5 * (q[0] + q[1]) * std::sin(phi * kDeg);
       particle_mc = std::max(particle_mc, std::abs(r_i / mc_i - 1.0));
       ++flowing;
     }
-    std::fprintf(stderr, "element: %d rows, %zu of %zu interior particles in plastic flow at the end\n", n, flowing,
+    std::fprintf(stderr, "element: %d rows, %zu of %zu interior particles in plastic flow at 0.8 of the shear ramp\n", n, flowing,
                  interior);
     const double wall = seconds_since(t0);
     rows.push_back(make_row("element",
@@ -270,22 +281,29 @@ std::vector<Row> run_seed_collapse(bool quick) {
     sim.begin_stage("dynamic");
     const double dt = sim.time_step().dt;
     const auto steps = static_cast<std::int64_t>(s.time.duration / dt);
-    double overlap = 0.0;
+    double overlap = 0.0, worst_cut = 0.0;
     for (std::int64_t k = 0; k < steps; ++k) {
+      const double booked = sim.fracture_loss();
       sim.step(false, k + 1 == steps);
       if (sim.contact()) overlap = std::max(overlap, sim.contact()->max_overlap());
+      worst_cut = std::min(worst_cut, sim.fracture_loss() - booked);
     }
     const auto clumps = clump_sizes(sim);
     const double wall = seconds_since(t0);
     const double err = sim.energy().balance_error();
-    std::fprintf(stderr, "seed_collapse l0 = %.3g: %zu clumps of >= 10 particles, %zu bonds cut, max overlap %.3f d_c, energy error %.4f\n",
-                 l0, clumps.size(), sim.bonds_cut(), overlap, err);
+    const double gravity = std::abs(sim.energy().work_gravity);
+    std::fprintf(stderr,
+                 "seed_collapse l0 = %.3g: %zu clumps of >= 10 particles, %zu bonds cut, max overlap %.3f d_c, energy "
+                 "error %.4f, fracture loss %.4g J/m (smallest step %.3g), gravity work %.4g J/m\n",
+                 l0, clumps.size(), sim.bonds_cut(), overlap, err, sim.fracture_loss(), worst_cut, gravity);
     const std::size_t n = sim.particles().size();
     rows.push_back(make_row("seed_collapse", "splits into 2 or more clumps (1 = yes) (abs)", l0, n, steps, wall,
                             clumps.size() >= 2 ? 1.0 : 0.0, 1.0, 0.0, true));
     rows.push_back(make_row("seed_collapse", "largest overlap of unbonded pairs / d_c (abs)", l0, n, steps, wall,
                             overlap, 0.0, 0.5, true));
     rows.push_back(make_row("seed_collapse", "energy balance error (abs)", l0, n, steps, wall, err, 0.0, 0.02, true));
+    rows.push_back(make_row("seed_collapse", "most negative energy booked by the cuts of one step / gravity work (abs)",
+                            l0, n, steps, wall, -worst_cut / std::max(gravity, 1e-300), 0.0, 1e-9, true));
   }
   return rows;
 }
@@ -310,6 +328,8 @@ std::vector<Row> run_srm(bool quick) {
     m.friction_angle = 20.0;
     m.dilatancy_angle = 0.0;
     m.cutting = false;  // the reference is a continuum (FE) analysis
+    if (const char* x = std::getenv("XS")) m.network_share = std::atof(x);
+    if (const char* x = std::getenv("XRELAX")) m.flow_relaxation = std::atof(x);
     s.materials.push_back(m);
     s.geometry.source = GeometrySource::kSection;
     s.geometry.section.crest_width = crest;
@@ -419,6 +439,144 @@ std::vector<Row> run_collapse(bool quick) {
   return rows;
 }
 
+
+// ---------------------------------------------------------------------------------------
+// plastic_slip: an infinite (laterally periodic) elastic block on a weak c-only layer
+// (phi = psi = 0, at least 4 re thick) on a rigid base, bonds never cut. The largest shear
+// stress is at the base, so the whole soil slides there as one rigid-plastic block with
+// yield acceleration N g = c / (rho H) (H the soil's height) on a flat base, or
+// c / (rho H) - g sin(beta) downslope when gravity is tilted by beta (an infinite slope).
+//  - pulse (flat): a rectangular base acceleration A g for T; Newmark's closed form
+//    D = V^2 / (2 g N) (1 - N / A), V = A g T. Also: the slip never falls back by more than
+//    2 % of its peak (no spring-back), and the soil's height changes by under 1 % of the
+//    layer's thickness.
+//  - record (beta with sin(beta) = 0.2): the project's synthetic record (seed 3, 0.4 g,
+//    8 s), against the rigid block of seismic/newmark.h (one-directional, the same
+//    samples) with ky = N; upslope yield is N + 0.4, never reached.
+struct SlipRun {
+  double slip = 0.0, peak = 0.0, fall_back = 0.0, settlement = 0.0, wall = 0.0;
+  std::size_t particles = 0;
+  std::int64_t steps = 0;
+};
+
+constexpr double kSlipC = 7.5e3, kSlipRho = 2000.0, kSlipLayer = 0.6, kSlipHeight = 1.0, kSlipG = 9.81;
+
+SlipRun run_slip_scene(double l0, double sin_beta, const std::vector<std::pair<double, double>>& accel_table,
+                       double duration) {
+  Scene s;
+  s.title = "plastic slip";
+  s.lattice.l0 = l0;
+  const double xe = std::getenv("XE") ? std::atof(std::getenv("XE")) : 1.0;
+  MaterialSpec weak = material("weak", 8e7 * xe, 0.45, kSlipRho);
+  weak.model = "drucker_prager";
+  weak.cohesion = kSlipC;
+  weak.friction_angle = 0.0;
+  weak.dilatancy_angle = 0.0;
+  weak.cutting = false;
+  if (const char* x = std::getenv("XRELAX")) weak.flow_relaxation = std::atof(x);
+  if (const char* x = std::getenv("XCUT")) weak.cutting = std::atoi(x) != 0;
+  s.materials.push_back(weak);
+  s.materials.push_back(material("block", 2e8 * xe, 0.3, kSlipRho));
+  const double dy = l0 * std::sqrt(3.0) / 2.0;
+  const double width = 8.0 * l0;
+  s.domain = {0.0, width, -5.0 * dy, kSlipHeight + 1.0, true};
+  s.bodies.push_back(rectangle_body("layer", "weak", 0.0, width, 0.0, kSlipLayer));
+  s.bodies.push_back(rectangle_body("block", "block", 0.0, width, kSlipLayer, kSlipHeight));
+  WallSpec base = rectangle_wall("base", "weak", 0.0, width, -4.0 * dy, 0.0);
+  base.motion.type = MotionType::kTable;
+  base.motion.quantity = MotionQuantity::kAcceleration;
+  base.motion.direction = {1.0, 0.0};
+  base.motion.table = accel_table;
+  s.walls.push_back(base);
+  MonitorSpec mon;
+  mon.name = "block";
+  mon.position = {0.5 * width, 0.5 * (kSlipLayer + kSlipHeight)};
+  s.monitors.push_back(mon);
+  s.physics.gravity = {-kSlipG * sin_beta, -kSlipG * std::sqrt(1.0 - sin_beta * sin_beta)};
+  s.damping.ratio = 0.0;
+  StageSpec geo;
+  geo.type = StageType::kGeostatic;
+  geo.name = "geostatic";
+  geo.force_tolerance = 1e-4;
+  geo.kinetic_tolerance = 1e-10;
+  geo.max_steps = 400000;
+  s.stages = {geo};
+  const auto t0 = std::chrono::steady_clock::now();
+  Simulation sim(s);
+  SlipRun r;
+  r.steps = sim.run_stage(geo, nullptr).steps;
+  sim.begin_stage("dynamic");
+  const auto steps = static_cast<std::int64_t>(duration / sim.time_step().dt);
+  // Slip: the block's displacement relative to the base, positive downslope (the block lags
+  // behind a base accelerating in +x, and downslope is -x).
+  for (std::int64_t k = 0; k < steps; ++k) {
+    sim.step(false, false);
+    const double d = -sim.monitor_displacement(0).x();
+    r.peak = std::max(r.peak, d);
+    r.fall_back = std::max(r.fall_back, r.peak - d);
+  }
+  r.steps += steps;
+  if (std::getenv("XPROFILE")) {
+    const auto& ps = sim.particles();
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (ps.x0[i].x() < 0.6 * l0 && ps.x0[i].x() > -0.01)
+        std::fprintf(stderr, "PROF %.4f %.5f %.5f %d\n", ps.x0[i].y(), ps.x[i].x() - ps.x0[i].x(), ps.x[i].y() - ps.x0[i].y(), sim.plastic_state().yielding[i]);
+  }
+  r.slip = -sim.monitor_displacement(0).x();
+  r.settlement = -sim.monitor_displacement(0).y();
+  r.particles = sim.particles().size();
+  r.wall = seconds_since(t0);
+  return r;
+}
+
+std::vector<Row> run_plastic_slip(bool quick) {
+  std::vector<Row> rows;
+  const std::vector<double> spacings = quick ? std::vector<double>{0.05} : std::vector<double>{0.05, 0.035, 0.025};
+  const double n_flat = kSlipC / (kSlipRho * kSlipG * kSlipHeight);
+  // Pulse: A = 0.8 g for 0.25 s; the block catches up with the base at V / (N g).
+  const double a_pulse = 0.8, t_pulse = 0.25, v = a_pulse * kSlipG * t_pulse;
+  const double d_ref = v * v / (2.0 * kSlipG * n_flat) * (1.0 - n_flat / a_pulse);
+  const double t_pulse_end = v / (n_flat * kSlipG) + 0.3;
+  const std::vector<std::pair<double, double>> pulse = {
+      {0.0, a_pulse * kSlipG}, {t_pulse, a_pulse * kSlipG}, {t_pulse + 1e-9, 0.0}, {100.0, 0.0}};
+  // Record: the synthetic motion at 0.4 g, tilted gravity with sin(beta) = 0.2.
+  const double sin_beta = 0.2, ky = n_flat - sin_beta;
+  seismic::SynthOptions so;
+  so.duration_s = 5.0;
+  so.dt_s = 0.005;
+  so.pga_g = 0.4;
+  so.seed = 3;
+  // Low-passed at 8 Hz, well below the soil's first mode (about 30 Hz): a rigid block.
+  const seismic::Record rec = seismic::scale_to_pga(seismic::lowpass(seismic::synthesize(so), 8.0), so.pga_g);
+  std::vector<std::pair<double, double>> table;
+  for (std::size_t k = 0; k < rec.size(); ++k) table.emplace_back(static_cast<double>(k) * rec.dt, rec.accel[k]);
+  table.emplace_back(rec.duration() + 1e-9, 0.0);
+  table.emplace_back(1000.0, 0.0);
+  seismic::RigidBlockOptions ro;
+  ro.gravity_mps2 = kSlipG;
+  const double d_rec = seismic::rigid_block_displacement(rec.accel, rec.dt, seismic::YieldAcceleration(ky), ro);
+  std::fprintf(stderr, "plastic_slip: N = %.4f g, pulse reference %.4f m; record ky = %.4f g, rigid block %.4f m\n",
+               n_flat, d_ref, ky, d_rec);
+  for (double l0 : spacings) {
+    const SlipRun p = std::getenv("XNOPULSE") ? SlipRun{} : run_slip_scene(l0, 0.0, pulse, t_pulse_end);
+    std::fprintf(stderr,
+                 "plastic_slip pulse l0 = %.3g: slip %.4f m (peak %.4f, fell back %.2e), settlement %.2e m, %.1f s\n",
+                 l0, p.slip, p.peak, p.fall_back, p.settlement, p.wall);
+    rows.push_back(make_row("plastic_slip", "pulse: permanent slip vs Newmark's closed form [m] (rel)", l0,
+                            p.particles, p.steps, p.wall, p.slip, d_ref, 0.05));
+    rows.push_back(make_row("plastic_slip", "pulse: largest fall-back of the slip / its peak (abs)", l0, p.particles,
+                            p.steps, p.wall, p.fall_back / std::max(p.peak, 1e-300), 0.0, 0.02, true));
+    rows.push_back(make_row("plastic_slip", "pulse: change of the soil's height / layer thickness (abs)", l0,
+                            p.particles, p.steps, p.wall, std::abs(p.settlement) / kSlipLayer, 0.0, 0.01, true));
+    const SlipRun r = run_slip_scene(l0, sin_beta, table, rec.duration() + 1.0);
+    std::fprintf(stderr, "plastic_slip record l0 = %.3g: slip %.4f m (peak %.4f), settlement %.2e m, %.1f s\n", l0,
+                 r.slip, r.peak, r.settlement, r.wall);
+    rows.push_back(make_row("plastic_slip", "record: permanent slip vs the rigid block of embank newmark [m] (rel)",
+                            l0, r.particles, r.steps, r.wall, r.slip, d_rec, 0.10));
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::vector<Case> plastic_cases() {
@@ -431,6 +589,10 @@ std::vector<Case> plastic_cases() {
       {"collapse", "planar granular column collapse, run-out against Lube et al. 2005 (validation.md 8)", run_collapse},
       {"srm", "Griffiths and Lane 1999 example 1 slope by strength reduction, FOS about 1.4 (validation.md 7)",
        run_srm},
+      {"plastic_slip",
+       "periodic elastic block on a c-only layer on a rigid base: permanent slip under a 0.8 g, 0.25 s pulse vs "
+       "Newmark's closed form, no spring-back, no sinking; under a synthetic record on a slope vs the rigid block",
+       run_plastic_slip},
       {"seed_collapse", "the paper's self-weight collapse, 2 m x 4 m block: clumps, overlap, energy (validation.md 9)",
        run_seed_collapse},
   };

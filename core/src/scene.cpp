@@ -265,12 +265,18 @@ const Section& scene_schema() {
           real("psi", 0.0, ge(0), "deg", "dilatancy angle, 0 <= psi <= phi (drucker_prager)"),
           choice("fit", "plane_strain", names_of(kYieldFits),
                  "how the Drucker-Prager cone matches Mohr-Coulomb (validation.md item 6)"),
-          boolean("cutting", true, "cut bonds for good on tensile failure (drucker_prager)"),
+          boolean("cutting", true,
+                  "cut bonds for good on tensile failure, and bonds of pairs in plastic flow that "
+                  "moved apart beyond re (drucker_prager); contact takes over"),
           real("network_share", 0.01, between(0, true, 1, false), "-",
                "share s of the bond network's stiffness kept in the modes the particle strain "
                "does not see (drucker_prager; docs/formulation.md): small values let shear "
                "bands form (0.01 gives Griffiths and Lane's factor of safety); 1 keeps the whole "
                "network, which locks them and overestimates strength"),
+          real("flow_relaxation", 1.0, between(0, false, 1, false), "-",
+               "share of its deformation that a bond of a pair in plastic flow forgets each step "
+               "(drucker_prager; docs/formulation.md): 1 makes plastic flow permanent (no "
+               "elastic memory in the network); 0 is the fixed bond network, which springs back"),
       },
       .discriminator = "model",
       .variants = {
@@ -288,7 +294,8 @@ const Section& scene_schema() {
                     {.key = "psi"},
                     {.key = "fit"},
                     {.key = "cutting"},
-                    {.key = "network_share"}}},
+                    {.key = "network_share"},
+                    {.key = "flow_relaxation"}}},
       }};
   static const Section kContact{
       .doc =
@@ -889,6 +896,7 @@ Scene scene_from_tree(const json& t) {
       spec.fit = value_of(m.at("fit").get<std::string>(), kYieldFits);
       spec.cutting = m.at("cutting").get<bool>();
       spec.network_share = m.at("network_share").get<double>();
+      spec.flow_relaxation = m.at("flow_relaxation").get<double>();
     }
   }
   {
@@ -1453,6 +1461,7 @@ nlohmann::json scene_to_json(const Scene& s) {
       mj["fit"] = name_of(m.fit, kYieldFits);
       mj["cutting"] = m.cutting;
       mj["network_share"] = m.network_share;
+      mj["flow_relaxation"] = m.flow_relaxation;
     }
     j["materials"].push_back(mj);
   }

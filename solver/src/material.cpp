@@ -52,6 +52,7 @@ class DruckerPragerModel final : public MaterialModel {
                                   lambda_ * tr + 2 * mu_ * e_zz};
       const DpReturn<double> r = dp_return_map(trial, bulk_, mu_, dp_);
       st.tensile[i] = r.apex ? 1 : 0;
+      st.yielding[i] = r.plastic ? 1 : 0;
       {
         const auto& q = r.stress;
         const double i1 = q.xx + q.yy + q.zz;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace embank::solver {
@@ -71,6 +72,14 @@ double deterministic_sum(const std::vector<double>& values) {
   return total;
 }
 
+double MpsElasticOperator::pair_shear(std::size_t i, std::size_t j, double k) const {
+  const double mu_ij = (mu_[i] > 0.0 && mu_[j] > 0.0) ? 2.0 * mu_[i] * mu_[j] / (mu_[i] + mu_[j]) : 0.0;
+  // The deviatoric pair term keeps the interior n0 in both modes: it is a pair potential
+  // whose missing pairs at a free surface are the surface's physics, and normalising it
+  // per particle over-stiffens surfaces (docs/formulation.md).
+  return k * 2.0 * mu_ij * (kDim / n0_);
+}
+
 MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
                                        const std::vector<ElasticConstants>& materials,
                                        double re, double n0, const PeriodicX& periodic,
@@ -136,30 +145,15 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
       b.r0y = ps.x0[j].y() - ps.x0[i].y();
       const double r0 = std::hypot(b.r0x, b.r0y);
       const double w = mps_weight(r0, re);
-      const double mu_ij = (mu_[i] > 0.0 && mu_[j] > 0.0)
-                               ? 2.0 * mu_[i] * mu_[j] / (mu_[i] + mu_[j])
-                               : 0.0;
-      // The deviatoric pair term keeps the interior n0 in both modes: it is a pair
-      // potential whose missing pairs at a free surface are the surface's physics, and
-      // normalising it per particle over-stiffens surfaces (docs/formulation.md).
-      const double d_over_n0_ij = kDim / n0;
       b.a = w / r0;
-      b.b = k * 2.0 * mu_ij * d_over_n0_ij * w / (r0 * r0);
+      b.b = pair_shear(i, static_cast<std::size_t>(j), k) * w / (r0 * r0);
     }
   }
-  // Mirror of each bond: rows are sorted by neighbour index.
-  mirror_.resize(bonds_.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
-      const auto j = static_cast<std::size_t>(bonds_[static_cast<std::size_t>(q)].j);
-      const auto* first = bonds_.data() + offset_[j];
-      const auto* last = bonds_.data() + offset_[j + 1];
-      const auto* it = std::lower_bound(first, last, static_cast<std::int32_t>(i),
-                                        [](const Bond& b, std::int32_t v) { return b.j < v; });
-      mirror_[static_cast<std::size_t>(q)] = it - bonds_.data();
-    }
-  }
+  build_mirror();
   cut_count_.assign(n, 0);
+  correction_.assign(3 * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) correction_[3 * i] = correction_[3 * i + 1] = 1.0;
+  form_k_ = k;
   half_cos_.resize(n);
   half_sin_.resize(n);
 }
@@ -183,6 +177,7 @@ std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
       if (min_distance * k.inv > 1.0) continue;
       Bond& m = bonds_[static_cast<std::size_t>(mirror_[static_cast<std::size_t>(q)])];
       b.a = b.b = m.a = m.b = 0.0;
+      b.broken = m.broken = 1;
       ++cut_count_[i];
       ++cut_count_[j];
       ++cut;
@@ -250,8 +245,9 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
   }
   if constexpr (kPlastic) {
     out.strain.resize(3 * ps.size());
+    out.network_strain.resize(3 * ps.size());
     if (out.plastic_stress.size() != 3 * ps.size()) out.plastic_stress.assign(3 * ps.size(), 0.0);
-    out.divergence_stress.resize(3 * ps.size());
+    out.divergence_stress.resize(4 * ps.size());
   }
   const Vec2* x = ps.x.data();
   // The field the damping terms act on: the rates, or a Maxwell element's stretch.
@@ -274,7 +270,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < n; ++i) {
       double th = 0.0, thd = 0.0;
-      double sxx = 0.0, syy = 0.0, sxy = 0.0;
+      double axx = 0.0, axy = 0.0, ayx = 0.0, ayy = 0.0;
       for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
         const Bond& b = bonds[q];
         const std::int32_t j = b.j;
@@ -282,9 +278,10 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
             pair_kinematics<kPeriodic>(x[i], x[j], hc[i], hs[i], hc[j], hs[j], b, periodic_);
         th += b.a * (k.ux * k.ex + k.uy * k.ey);
         if constexpr (kPlastic) {
-          sxx += b.a * k.ux * k.ex;
-          syy += b.a * k.uy * k.ey;
-          sxy += 0.5 * b.a * (k.ux * k.ey + k.uy * k.ex);
+          axx += b.a * k.ux * k.ex;
+          axy += b.a * k.ux * k.ey;
+          ayx += b.a * k.uy * k.ex;
+          ayy += b.a * k.uy * k.ey;
         }
         if constexpr (kDamped) {
           // d/dt u_ij = v_ij - omega_ij z x R r0_ij
@@ -305,9 +302,17 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
         // amplified at a surface (d/n0_i > d/n0) makes the plastic tangent exceed the bond
         // network's stiffness there, a negative stiffness (measured: a Drucker-Prager block
         // under gravity blew up at a side particle next to the base; docs/formulation.md).
-        out.strain[3 * i + 0] = plastic_dn_ * sxx;
-        out.strain[3 * i + 1] = plastic_dn_ * syy;
-        out.strain[3 * i + 2] = plastic_dn_ * sxy;
+        // eps_i = d/n0 sym(A_i) (the network's affine share) and the corrected strain
+        // eps~_i = d/n0 sym(A_i K_i) of the particle stress, A_i = sum_j a u_ij (x) e_ij.
+        double* en = &out.network_strain[3 * i];
+        double* et = &out.strain[3 * i];
+        en[0] = plastic_dn_ * axx;
+        en[1] = plastic_dn_ * ayy;
+        en[2] = plastic_dn_ * 0.5 * (axy + ayx);
+        const double* kc = &correction_[3 * i];
+        et[0] = plastic_dn_ * (axx * kc[0] + axy * kc[2]);
+        et[1] = plastic_dn_ * (ayx * kc[2] + ayy * kc[1]);
+        et[2] = plastic_dn_ * 0.5 * (axx * kc[2] + axy * kc[1] + ayx * kc[0] + ayy * kc[2]);
       }
     }
 
@@ -337,18 +342,23 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
           model->update(batch, *plastic->state);
         }
       }
-      // Q_i = C : eps^p_i + (s_i - 1) C : eps_i (the particle stress minus the network's
-      // affine share, with the sign of a plastic stress).
+      // M_i = (C : eps^p_i - C : eps~_i) K_i + s_i C : eps_i: minus the particle stress
+      // through the correction, plus the network's affine share (xx, xy, yx, yy).
 #pragma omp for schedule(static)
       for (std::int64_t i = 0; i < n; ++i) {
         const double* e = &out.strain[3 * i];
+        const double* en = &out.network_strain[3 * i];
         const double* sp = &out.plastic_stress[3 * i];
-        double* qd = &out.divergence_stress[3 * i];
-        const double f = network_[i] - 1.0;
-        const double la = f * lambda_[i] * (e[0] + e[1]), m2 = f * 2.0 * mu_[i];
-        qd[0] = sp[0] + la + m2 * e[0];
-        qd[1] = sp[1] + la + m2 * e[1];
-        qd[2] = sp[2] + m2 * e[2];
+        const double* kc = &correction_[3 * i];
+        double* qd = &out.divergence_stress[4 * i];
+        const double le = lambda_[i] * (e[0] + e[1]), m2 = 2.0 * mu_[i];
+        const double qxx = sp[0] - le - m2 * e[0], qyy = sp[1] - le - m2 * e[1], qxy = sp[2] - m2 * e[2];
+        const double s = network_[i];
+        const double ln = s * lambda_[i] * (en[0] + en[1]), mn = s * m2;
+        qd[0] = qxx * kc[0] + qxy * kc[2] + ln + mn * en[0];
+        qd[1] = qxx * kc[2] + qxy * kc[1] + mn * en[2];
+        qd[2] = qxy * kc[0] + qyy * kc[2] + mn * en[2];
+        qd[3] = qxy * kc[2] + qyy * kc[1] + ln + mn * en[1];
       }
       // The loop's barrier has passed: every thread is done with the material phase.
 #pragma omp master
@@ -363,11 +373,12 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       const double pi = out.pressure[i];
       double pdi = 0.0;
       if constexpr (kDamped) pdi = out.pressure_damp[i];
-      double pxx = 0.0, pyy = 0.0, pxy = 0.0, si = 1.0;
+      double pxx = 0.0, pxy = 0.0, pyx = 0.0, pyy = 0.0, si = 1.0;
       if constexpr (kPlastic) {
-        pxx = plastic_dn_ * out.divergence_stress[3 * i];
-        pyy = plastic_dn_ * out.divergence_stress[3 * i + 1];
-        pxy = plastic_dn_ * out.divergence_stress[3 * i + 2];
+        pxx = plastic_dn_ * out.divergence_stress[4 * i];
+        pxy = plastic_dn_ * out.divergence_stress[4 * i + 1];
+        pyx = plastic_dn_ * out.divergence_stress[4 * i + 2];
+        pyy = plastic_dn_ * out.divergence_stress[4 * i + 3];
         si = network_[i];
       }
       for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
@@ -385,12 +396,13 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
         const double exu = cru * k.inv;               // e x u
         if constexpr (kPlastic) {
           // Plastic stress divergence: minus the gradient of V u.S e with
-          // S = d/n0_i sig_i + d/n0_j sig_j: -a [S e + (I - e e) S u / |r|].
+          // S = d/n0 (M_i + M_j) (not symmetric): -a [S e + (I - e e) S^T u / |r|].
           const double dn = plastic_dn_;
-          const double* sj = &out.divergence_stress[3 * static_cast<std::size_t>(j)];
-          const double txx = pxx + dn * sj[0], tyy = pyy + dn * sj[1], txy = pxy + dn * sj[2];
-          const double sex = txx * k.ex + txy * k.ey, sey = txy * k.ex + tyy * k.ey;
-          const double sux = txx * k.ux + txy * k.uy, suy = txy * k.ux + tyy * k.uy;
+          const double* sj = &out.divergence_stress[4 * static_cast<std::size_t>(j)];
+          const double txx = pxx + dn * sj[0], txy = pxy + dn * sj[1], tyx = pyx + dn * sj[2],
+                       tyy = pyy + dn * sj[3];
+          const double sex = txx * k.ex + txy * k.ey, sey = tyx * k.ex + tyy * k.ey;
+          const double sux = txx * k.ux + tyx * k.uy, suy = txy * k.ux + tyy * k.uy;
           const double esu = k.ex * sux + k.ey * suy;
           fx -= b.a * (sex + (sux - k.ex * esu) * k.inv);
           fy -= b.a * (sey + (suy - k.ey * esu) * k.inv);
@@ -460,6 +472,11 @@ void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<doub
   update_half_angles(ps);
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
+    if (plastic_normalisation) {
+      // The corrected strain of the plastic branch, d/n0 sym(A_i K_i).
+      energy_of(ps, static_cast<std::size_t>(i), nullptr, &strain[3 * static_cast<std::size_t>(i)]);
+      continue;
+    }
     double exx = 0.0, eyy = 0.0, exy = 0.0;
     for (std::int64_t q = offset_[i]; q < offset_[i + 1]; ++q) {
       const Bond& b = bonds_[q];
@@ -470,7 +487,7 @@ void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<doub
       eyy += b.a * k.uy * k.ey;
       exy += 0.5 * b.a * (k.ux * k.ey + k.uy * k.ex);
     }
-    const double dn = plastic_normalisation ? plastic_dn_ : d_over_n0_[i];
+    const double dn = d_over_n0_[i];
     strain[3 * i + 0] = dn * exx;
     strain[3 * i + 1] = dn * eyy;
     strain[3 * i + 2] = dn * exy;
@@ -520,51 +537,280 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
   const auto n = static_cast<std::int64_t>(ps.size());
   e.resize(ps.size());
   update_half_angles(ps);
-  const bool plast = plastic != nullptr && !plastic->plastic_strain.empty();
-  // One pass over the bonds. Elastic: the network energy V (lambda'/2 th^2 + 1/4 sum b
-  // (|u|^2 + (u.e)^2)). With a plastic state, per particle, psi(eps, eps^p) + s_i (U_net,i -
-  // 1/2 eps : C eps) = s_i U_net,i + (1 - s_i) V/2 eps : C eps - V eps : C eps^p + V/2 eps^p :
-  // C eps^p, and half of each bonded pair's core energy.
+  const PlasticState* st = plastic != nullptr && !plastic->plastic_strain.empty() ? plastic : nullptr;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i) {
-    double th = 0.0, dev = 0.0, exx = 0.0, eyy = 0.0, exy = 0.0, core = 0.0;
-    for (std::int64_t q = offset_[i]; q < offset_[i + 1]; ++q) {
-      const Bond& b = bonds_[q];
-      const PairKinematics k =
-          pair_at(ps, static_cast<std::size_t>(i), b, half_cos_.data(), half_sin_.data(), periodic_);
-      const double ue = k.ux * k.ex + k.uy * k.ey;
-      th += b.a * ue;
-      dev += b.b * (k.ux * k.ux + k.uy * k.uy + ue * ue);
-      if (!plast) continue;
-      exx += b.a * k.ux * k.ex;
-      eyy += b.a * k.uy * k.ey;
-      exy += 0.5 * b.a * (k.ux * k.ey + k.uy * k.ex);
-      if (core_distance_ * k.inv > 1.0 && (b.a != 0.0 || b.b != 0.0)) {
+  for (std::int64_t i = 0; i < n; ++i) e[static_cast<std::size_t>(i)] = energy_of(ps, static_cast<std::size_t>(i), st, nullptr);
+}
+
+double MpsElasticOperator::energy_of(const ParticleSet& ps, std::size_t i, const PlasticState* plastic,
+                                     double* strain) const {
+  // One pass over the bonds of i. Elastic: the network energy V (lambda'/2 th^2 + 1/4 sum b
+  // (|u|^2 + (u.e)^2)). With a plastic state, s_i (U_net,i - V/2 eps : C eps) + V psi(eps~,
+  // eps^p) = s_i U_net,i - s_i V/2 eps : C eps + V/2 eps~ : C eps~ - V eps~ : C eps^p + V/2
+  // eps^p : C eps^p (eps = d/n0 sym A, eps~ = d/n0 sym(A K)), and half of each bonded pair's
+  // core energy. Needs the half angles of update_half_angles.
+  double th = 0.0, dev = 0.0, axx = 0.0, axy = 0.0, ayx = 0.0, ayy = 0.0, core = 0.0;
+  const bool want_strain = plastic != nullptr || strain != nullptr;
+  for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
+    const Bond& b = bonds_[static_cast<std::size_t>(q)];
+    const PairKinematics k = pair_at(ps, i, b, half_cos_.data(), half_sin_.data(), periodic_);
+    const double ue = k.ux * k.ex + k.uy * k.ey;
+    th += b.a * ue;
+    dev += b.b * (k.ux * k.ux + k.uy * k.uy + ue * ue);
+    if (!want_strain) continue;
+    axx += b.a * k.ux * k.ex;
+    axy += b.a * k.ux * k.ey;
+    ayx += b.a * k.uy * k.ex;
+    ayy += b.a * k.uy * k.ey;
+    if (plastic != nullptr && core_distance_ * k.inv > 1.0 && (b.a != 0.0 || b.b != 0.0)) {
+      const auto j = static_cast<std::size_t>(b.j);
+      const double kc = 2.0 * core_k_[i] * core_k_[j] / (core_k_[i] + core_k_[j]);
+      const double gap = core_distance_ - 1.0 / k.inv;
+      core += 0.25 * kc * gap * gap;
+    }
+  }
+  const double* kc = &correction_[3 * i];
+  const double dn = plastic_dn_;
+  const double et[3] = {dn * (axx * kc[0] + axy * kc[2]), dn * (ayx * kc[2] + ayy * kc[1]),
+                        dn * 0.5 * (axx * kc[2] + axy * kc[1] + ayx * kc[0] + ayy * kc[2])};
+  if (strain != nullptr)
+    for (int c = 0; c < 3; ++c) strain[c] = et[c];
+  th *= d_over_n0_[i];
+  const double u_net = ps.volume[i] * (0.5 * lambda_vol_[i] * th * th + 0.25 * dev);
+  if (plastic == nullptr) return u_net;
+  const double en[3] = {dn * axx, dn * ayy, dn * 0.5 * (axy + ayx)};
+  double p[4];
+  current_plastic_strain(*plastic, i, ps.theta[i], p);
+  const double la = lambda_[i], m2 = 2.0 * mu_[i];
+  const auto c_dot = [&](const double* a, const double* b) {  // a : C b, in-plane strains
+    return la * (a[0] + a[1]) * (b[0] + b[1]) + m2 * (a[0] * b[0] + a[1] * b[1] + 2 * a[2] * b[2]);
+  };
+  const double trp = p[0] + p[1] + p[3];
+  const double sxx = la * trp + m2 * p[0], syy = la * trp + m2 * p[1], sxy = m2 * p[2], szz = la * trp + m2 * p[3];
+  const double eps_sig = et[0] * sxx + et[1] * syy + 2 * et[2] * sxy;
+  const double p_sig = p[0] * sxx + p[1] * syy + 2 * p[2] * sxy + p[3] * szz;
+  const double s = network_[i];
+  return s * u_net + ps.volume[i] * (0.5 * c_dot(et, et) - 0.5 * s * c_dot(en, en) - eps_sig + 0.5 * p_sig) + core;
+}
+
+namespace {
+/// K = (tr B / 2) B^-1 for a symmetric positive 2x2 moment B (xx, yy, xy): the correction
+/// of the moment's anisotropy (not of its size), with the anisotropy capped at
+/// kMaxAnisotropy so that a nearly one-sided neighbourhood is not amplified without bound.
+constexpr double kMaxAnisotropy = 2.0;
+void moment_correction(double bxx, double byy, double bxy, double* k) {
+  const double m = 0.5 * (bxx + byy), d = std::hypot(0.5 * (bxx - byy), bxy);
+  double l1 = m + d, l2 = m - d;
+  if (!(l1 > 0.0)) {
+    k[0] = k[1] = 1.0;
+    k[2] = 0.0;
+    return;
+  }
+  l2 = std::max(l2, l1 / kMaxAnisotropy);
+  // Eigenvector of l1: (cos t, sin t) with t = atan2(bxy, (bxx - byy)/2) / 2.
+  const double t = 0.5 * std::atan2(bxy, 0.5 * (bxx - byy));
+  const double c = std::cos(t), sn = std::sin(t);
+  const double half_trace = 0.5 * (l1 + l2);
+  const double k1 = half_trace / l1, k2 = half_trace / l2;
+  k[0] = k1 * c * c + k2 * sn * sn;
+  k[1] = k1 * sn * sn + k2 * c * c;
+  k[2] = (k1 - k2) * c * sn;
+}
+}  // namespace
+
+MpsElasticOperator::Relaxation MpsElasticOperator::relax_flowing_bonds(const ParticleSet& ps,
+                                                                       const PlasticityHook& plastic,
+                                                                       const std::vector<double>& fraction) {
+  PlasticState& st = *plastic.state;
+  const std::size_t n = ps.size();
+  update_half_angles(ps);
+  std::vector<std::uint8_t>& part = part_;
+  part.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) part[i] = takes_part(ps, plastic, i) ? 1 : 0;
+  // A pair relaxes when both ends take part and one of them is in plastic flow; the
+  // predicate is symmetric, so each end updates its own directed bond and both stay exact
+  // mirrors (r0_ji = -r0_ij, the same weights).
+  const auto pair_fraction = [&](std::size_t i, std::size_t j) {
+    if (!part[i] || !part[j]) return 0.0;
+    double f = 0.0;
+    if (st.yielding[i]) f = fraction[static_cast<std::size_t>(material_[i])];
+    if (st.yielding[j]) f = std::max(f, fraction[static_cast<std::size_t>(material_[j])]);
+    return f;
+  };
+  // The particles whose bonds change: those in flow and their partners, in index order.
+  std::vector<std::uint8_t> touched(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!st.yielding[i] || !part[i]) continue;
+    for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
+      const Bond& b = bonds_[static_cast<std::size_t>(q)];
+      const auto j = static_cast<std::size_t>(b.j);
+      if ((b.a != 0.0 || b.b != 0.0) && pair_fraction(i, j) > 0.0) touched[i] = touched[j] = 1;
+    }
+  }
+  std::vector<std::size_t> list;
+  for (std::size_t i = 0; i < n; ++i)
+    if (touched[i]) list.push_back(i);
+  const auto nl = static_cast<std::int64_t>(list.size());
+  std::vector<double> before(list.size(), 0.0);
+  std::vector<std::int64_t> rebased(list.size(), 0), cut(list.size(), 0);
+#pragma omp parallel if (nl >= kParallelMin)
+  {
+    // Energy before.
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < nl; ++k) before[k] = energy_of(ps, list[k], &st, nullptr);
+#pragma omp for schedule(static)
+    for (std::int64_t kk = 0; kk < nl; ++kk) {
+      const std::size_t i = list[kk];
+      std::int64_t nr = 0, nc = 0;
+      double strain0[3] = {0.0, 0.0, 0.0};
+      energy_of(ps, i, nullptr, strain0);
+      bool all_full = true;
+      double bxx = 0.0, byy = 0.0, bxy = 0.0;
+      for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
+        Bond& b = bonds_[static_cast<std::size_t>(q)];
+        if (b.a == 0.0 && b.b == 0.0) continue;
         const auto j = static_cast<std::size_t>(b.j);
-        const double kc = 2.0 * core_k_[i] * core_k_[j] / (core_k_[i] + core_k_[j]);
-        const double gap = core_distance_ - 1.0 / k.inv;
-        core += 0.25 * kc * gap * gap;
+        const double f = pair_fraction(i, j);
+        const PairKinematics k = pair_at(ps, i, b, half_cos_.data(), half_sin_.data(), periodic_);
+        if (f > 0.0) {
+          // r0 += f R(theta_ij)^T u: the pair's reference moves towards its current shape.
+          const double c = half_cos_[i] * half_cos_[j] - half_sin_[i] * half_sin_[j];
+          const double s = half_sin_[i] * half_cos_[j] + half_cos_[i] * half_sin_[j];
+          b.r0x += f * (c * k.ux + s * k.uy);
+          b.r0y += f * (-s * k.ux + c * k.uy);
+          ++nr;
+        }
+        if (f == 1.0) {
+          // Fully relaxed, the pair has no deformation left, and the kernel follows it: its
+          // weights are those of its current length, zero (the bond ends) beyond re.
+          const double len = std::hypot(b.r0x, b.r0y);
+          const double w = mps_weight(len, re_);
+          if (w == 0.0) {
+            b.a = b.b = 0.0;
+            ++nc;
+            if (j > i) ++cut[kk];
+            continue;
+          }
+          b.a = w / len;
+          b.b = pair_shear(i, j, form_k_) * w / (len * len);
+        } else {
+          all_full = false;
+        }
+        bxx += b.a * k.rx * k.rx * k.inv;
+        byy += b.a * k.ry * k.ry * k.inv;
+        bxy += b.a * k.rx * k.ry * k.inv;
+      }
+      rebased[kk] = nr;
+      cut_count_[i] += static_cast<std::int32_t>(nc);
+      // Every bond of i relaxed: its particle strain restarts from zero, and its moment
+      // B_i = d/n0 sum a r (x) r / |r| (current shape) sets the correction K_i.
+      if (all_full) moment_correction(plastic_dn_ * bxx, plastic_dn_ * byy, plastic_dn_ * bxy, &correction_[3 * i]);
+      // Keep the stress: eps^p (reference frame) += R^T (eps~_after - eps~_before) R.
+      if (has_model(plastic, i)) {
+        double strain1[3];
+        energy_of(ps, i, nullptr, strain1);
+        const double dxx = strain1[0] - strain0[0], dyy = strain1[1] - strain0[1], dxy = strain1[2] - strain0[2];
+        const double cs = std::cos(ps.theta[i]), sn1 = std::sin(ps.theta[i]);
+        double* d = &st.plastic_strain[4 * i];
+        d[0] += cs * cs * dxx + 2 * cs * sn1 * dxy + sn1 * sn1 * dyy;
+        d[1] += sn1 * sn1 * dxx - 2 * cs * sn1 * dxy + cs * cs * dyy;
+        d[2] += (cs * cs - sn1 * sn1) * dxy + cs * sn1 * (dyy - dxx);
       }
     }
-    th *= d_over_n0_[i];
-    const double u_net = ps.volume[i] * (0.5 * lambda_vol_[i] * th * th + 0.25 * dev);
-    if (!plast) {
-      e[i] = u_net;
-      continue;
+    // The released energy (the share of the particle energy that the relaxed references
+    // no longer hold) is dissipated by the plastic flow, booked on each particle (walls too).
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < nl; ++k) st.dissipation[list[k]] += before[k] - energy_of(ps, list[k], &st, nullptr);
+  }
+  Relaxation r;
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    r.rebased += static_cast<std::size_t>(rebased[k]);
+    r.cut += static_cast<std::size_t>(cut[k]);
+  }
+  return r;
+}
+
+bool MpsElasticOperator::has_model(const PlasticityHook& plastic, std::size_t i) const {
+  const auto m = static_cast<std::size_t>(material_[i]);
+  return m < plastic.models.size() && plastic.models[m] != nullptr;
+}
+
+bool MpsElasticOperator::takes_part(const ParticleSet& ps, const PlasticityHook& plastic, std::size_t i) const {
+  // A wall carries no strain of its own; a linear elastic particle keeps every bond's memory.
+  return ps.kind[i] == ParticleKind::kWall || has_model(plastic, i);
+}
+
+std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const PlasticityHook& plastic) {
+  const PlasticState& st = *plastic.state;
+  const std::size_t n = ps.size();
+  update_half_angles(ps);
+  // A new pair: both ends take part, one is in plastic flow, neither failed in tension (a
+  // crack does not heal), and the pair is outside the bonded core (its energy is zero).
+  const auto eligible = [&](std::size_t i, std::size_t j) {
+    return takes_part(ps, plastic, i) && takes_part(ps, plastic, j) && (st.yielding[i] || st.yielding[j]) &&
+           st.tensile[i] == 0 && st.tensile[j] == 0;
+  };
+  const NeighborRows near = find_neighbors(ps.x, re_, periodic_);
+  std::vector<std::int64_t> offset(n + 1, 0);
+  std::vector<Bond> bonds;
+  bonds.reserve(bonds_.size() + bonds_.size() / 8);
+  std::size_t added = 0;
+  constexpr std::int32_t kEnd = std::numeric_limits<std::int32_t>::max();
+  for (std::size_t i = 0; i < n; ++i) {
+    // Merge the live bonds (sorted by j) with the new eligible neighbours (sorted by j).
+    auto q = offset_[i];
+    const auto q_end = offset_[i + 1];
+    auto c = near.offset[i];
+    const auto c_end = near.offset[i + 1];
+    while (q < q_end || c < c_end) {
+      const std::int32_t jq = q < q_end ? bonds_[static_cast<std::size_t>(q)].j : kEnd;
+      const std::int32_t jc = c < c_end ? near.index[static_cast<std::size_t>(c)] : kEnd;
+      if (jq <= jc) {
+        const Bond& b = bonds_[static_cast<std::size_t>(q)];
+        if (b.a != 0.0 || b.b != 0.0 || b.broken != 0) bonds.push_back(b);
+        ++q;
+        if (jc == jq) ++c;
+        continue;
+      }
+      const auto j = static_cast<std::size_t>(jc);
+      ++c;
+      if (!eligible(i, j)) continue;
+      const double rx = periodic_.wrap(ps.x[j].x() - ps.x[i].x()), ry = ps.x[j].y() - ps.x[i].y();
+      const double len = std::hypot(rx, ry);
+      if (len <= core_distance_) continue;
+      // r0 = R(theta_ij)^T r: the pair starts undeformed.
+      Bond b;
+      b.j = jc;
+      const double cs = half_cos_[i] * half_cos_[j] - half_sin_[i] * half_sin_[j];
+      const double sn = half_sin_[i] * half_cos_[j] + half_cos_[i] * half_sin_[j];
+      b.r0x = cs * rx + sn * ry;
+      b.r0y = -sn * rx + cs * ry;
+      const double w = mps_weight(len, re_);
+      b.a = w / len;
+      b.b = pair_shear(i, j, form_k_) * w / (len * len);
+      bonds.push_back(b);
+      ++added;
     }
-    const auto pi = static_cast<std::size_t>(i);
-    const double ei[3] = {plastic_dn_ * exx, plastic_dn_ * eyy, plastic_dn_ * exy};
-    double p[4];
-    current_plastic_strain(*plastic, pi, ps.theta[pi], p);
-    const double trp = p[0] + p[1] + p[3];
-    const double sxx = lambda_[pi] * trp + 2 * mu_[pi] * p[0], syy = lambda_[pi] * trp + 2 * mu_[pi] * p[1],
-                 sxy = 2 * mu_[pi] * p[2], szz = lambda_[pi] * trp + 2 * mu_[pi] * p[3];
-    const double eps_sig = ei[0] * sxx + ei[1] * syy + 2 * ei[2] * sxy;
-    const double p_sig = p[0] * sxx + p[1] * syy + 2 * p[2] * sxy + p[3] * szz;
-    const double tre = ei[0] + ei[1];
-    const double eps_c_eps = lambda_[pi] * tre * tre + 2 * mu_[pi] * (ei[0] * ei[0] + ei[1] * ei[1] + 2 * ei[2] * ei[2]);
-    e[pi] = network_[pi] * u_net + ps.volume[pi] * ((1.0 - network_[pi]) * 0.5 * eps_c_eps - eps_sig + 0.5 * p_sig) +
-            core;
+    offset[i + 1] = static_cast<std::int64_t>(bonds.size());
+  }
+  offset_ = std::move(offset);
+  bonds_ = std::move(bonds);
+  build_mirror();
+  return added / 2;
+}
+
+void MpsElasticOperator::build_mirror() {
+  // Rows are sorted by neighbour index.
+  mirror_.resize(bonds_.size());
+  for (std::size_t i = 0; i + 1 < offset_.size(); ++i) {
+    for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
+      const auto j = static_cast<std::size_t>(bonds_[static_cast<std::size_t>(q)].j);
+      const auto* first = bonds_.data() + offset_[j];
+      const auto* last = bonds_.data() + offset_[j + 1];
+      const auto* it = std::lower_bound(first, last, static_cast<std::int32_t>(i),
+                                        [](const Bond& b, std::int32_t v) { return b.j < v; });
+      mirror_[static_cast<std::size_t>(q)] = it - bonds_.data();
+    }
   }
 }
 

@@ -201,6 +201,7 @@ Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& latt
   build_monitors();
   choose_time_step();
   x_stage_.assign(ps_.x.begin(), ps_.x.end());
+  x_bonded_ = ps_.x;
 }
 
 void Simulation::build_particles(const geometry::ParticleLattice& lat) {
@@ -234,10 +235,13 @@ void Simulation::build_materials() {
     p.fit = spec.fit == YieldFit::kOuter ? DpFit::kOuter : spec.fit == YieldFit::kInner ? DpFit::kInner
                                                                                         : DpFit::kPlaneStrain;
     models_.push_back(make_material_model(p));
+    relax_fraction_.push_back(0.0);
     if (!models_.back()->elastic()) {
       hook_.models[m] = models_.back().get();
       plastic_enabled_ = true;
       cutting_enabled_ = cutting_enabled_ || spec.cutting;
+      relax_fraction_[m] = spec.flow_relaxation;
+      relaxing_ = relaxing_ || spec.flow_relaxation > 0.0;
     }
   }
   if (plastic_enabled_) {
@@ -710,6 +714,29 @@ void Simulation::step(bool geostatic, bool record_energy) {
   ++total_steps_;
   times_.update += lap(clock);
   if (bad >= 0) check_state(bad);
+
+  // Phase: plastic flow. Bonds of pairs in flow forget the flow's deformation; those of
+  // pairs that moved apart beyond re are cut.
+  if (relaxing_) {
+    bool any = false;
+    for (std::size_t i = 0; i < ps_.size() && !any; ++i) any = plastic_.yielding[i] != 0;
+    if (any) {
+      const MpsElasticOperator::Relaxation r = op_->relax_flowing_bonds(ps_, hook_, relax_fraction_);
+      bool changed = r.cut > 0;
+      bonds_cut_ += r.cut;
+      // New neighbours of flowing particles are bonded once some flowing particle has moved
+      // by a tenth of l0 since the last time (a pair enters at re with zero weight).
+      double moved = 0.0;
+      for (std::size_t i = 0; i < ps_.size(); ++i)
+        if (plastic_.yielding[i]) moved = std::max(moved, (ps_.x[i] - x_bonded_[i]).squaredNorm());
+      if (moved > 0.01 * scene_.lattice.l0 * scene_.lattice.l0) {
+        changed = op_->bond_new_pairs(ps_, hook_) > 0 || changed;
+        x_bonded_ = ps_.x;
+      }
+      if (changed && contact_) contact_->invalidate();
+    }
+    times_.plasticity += lap(clock);
+  }
 
   // Phase: fracture. Particles whose return went to the apex cut their stretched bonds;
   // the bonds' strain energy is booked as dissipated.

@@ -1,4 +1,5 @@
 // The plastic stress divergence in the MPS operator and the Drucker-Prager material model.
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -197,6 +198,140 @@ TEST(Plasticity, CuttingKeepsTheParticleStress) {
   const double released = e_before - op.strain_energy(b.ps, &st);
   EXPECT_GT(released, 0.0);
   EXPECT_LT(released, 0.05 * e_before);
+}
+
+namespace {
+/// Every directed bond i -> j has its mirror j -> i with r0_ji = -r0_ij and equal weights.
+void expect_mirrored(const MpsElasticOperator& op) {
+  for (std::size_t i = 0; i + 1 < op.offset().size(); ++i)
+    for (auto q = op.offset()[i]; q < op.offset()[i + 1]; ++q) {
+      const auto& bq = op.bonds()[static_cast<std::size_t>(q)];
+      const auto j = static_cast<std::size_t>(bq.j);
+      bool found = false;
+      for (auto m = op.offset()[j]; m < op.offset()[j + 1]; ++m) {
+        const auto& bm = op.bonds()[static_cast<std::size_t>(m)];
+        if (static_cast<std::size_t>(bm.j) != i) continue;
+        found = true;
+        EXPECT_EQ(bm.r0x, -bq.r0x);
+        EXPECT_EQ(bm.r0y, -bq.r0y);
+        EXPECT_EQ(bm.a, bq.a);
+        EXPECT_EQ(bm.b, bq.b);
+      }
+      EXPECT_TRUE(found) << i << " " << j;
+    }
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+}  // namespace
+
+// Relaxing the bonds of flowing pairs keeps every particle's stress (the plastic strain
+// takes over what the references forget), keeps each pair's two directed bonds exact
+// mirrors, releases energy (never stores it), and books it as dissipation. With f = 1 the
+// pairs with a flowing end have no deformation left: a second relaxation at the same
+// state releases nothing, and no live bond is longer than re.
+TEST(Plasticity, RelaxingFlowingBondsKeepsTheStressAndReleasesEnergy) {
+  for (double f : {1.0, 0.3}) {
+    Block b = make_block(LatticeType::kHexagonal, 14, 12);
+    const double e = 3.0, nu = 0.3;
+    MpsElasticOperator op(b.ps, {ElasticConstants::from_young(e, nu, 0.01)}, b.re, b.n0, PeriodicX{},
+                          OperatorForm::kCorrected, NumberDensity::kParticle);
+    PlasticState st;
+    st.resize(b.ps.size());
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> u(-0.03, 0.03), up(-1e-2, 1e-2);
+    for (auto& v : st.plastic_strain) v = up(rng);
+    for (std::size_t i = 0; i < b.ps.size(); ++i) {
+      // A shear band along y = 0 on top of random displacements.
+      b.ps.x[i] = b.ps.x0[i] + Vec2(0.8 * std::tanh(b.ps.x0[i].y()) + u(rng), u(rng));
+      b.ps.theta[i] = u(rng);
+      st.yielding[i] = std::abs(b.ps.x0[i].y()) < 2.5 ? 1 : 0;
+    }
+    const auto model = make_material_model(never_yields(e, nu));
+    const PlasticityHook hook{{model.get()}, &st};
+    std::vector<double> strain, before, after;
+    op.strain_stress(b.ps, strain, before, &st);
+    const double e_before = op.strain_energy(b.ps, &st);
+    const auto r = op.relax_flowing_bonds(b.ps, hook, {f});
+    EXPECT_GT(r.rebased, 100u);
+    if (f == 1.0) {
+      EXPECT_GT(r.cut, 0u);  // pairs sheared apart beyond re
+    } else {
+      EXPECT_EQ(r.cut, 0u);  // weights follow only a full relaxation
+    }
+    op.strain_stress(b.ps, strain, after, &st);
+    const double scale = max_abs(before);
+    for (std::size_t k = 0; k < before.size(); ++k) EXPECT_NEAR(after[k], before[k], 1e-12 * scale) << k / 4;
+    expect_mirrored(op);
+    const double released = e_before - op.strain_energy(b.ps, &st);
+    EXPECT_GT(released, 0.0);
+    EXPECT_NEAR(deterministic_sum(st.dissipation), released, 1e-10 * e_before);
+    if (f == 1.0) {
+      const double e_mid = op.strain_energy(b.ps, &st);
+      EXPECT_EQ(op.relax_flowing_bonds(b.ps, hook, {f}).cut, 0u);
+      EXPECT_NEAR(op.strain_energy(b.ps, &st), e_mid, 1e-12 * e_before);
+      for (std::size_t i = 0; i < b.ps.size(); ++i)
+        for (auto q = op.offset()[i]; q < op.offset()[i + 1]; ++q) {
+          if (!op.bond_alive(static_cast<std::size_t>(q))) continue;
+          const auto j = static_cast<std::size_t>(op.bonds()[static_cast<std::size_t>(q)].j);
+          if (st.yielding[i] || st.yielding[j]) {
+            EXPECT_LT((b.ps.x[j] - b.ps.x[i]).norm(), b.re);
+          }
+        }
+    }
+  }
+}
+
+// New pairs of flowing particles are bonded undeformed: the energy and the stresses do
+// not change (the forces do: the new pair carries the two particle stresses between its
+// ends), the bond list stays mirrored, and pairs cut in tension or inside the bonded core
+// are not bonded.
+TEST(Plasticity, BondingNewPairsChangesNoEnergyOrForce) {
+  Block b = make_block(LatticeType::kHexagonal, 14, 12);
+  const double e = 3.0, nu = 0.3;
+  MpsElasticOperator op(b.ps, {ElasticConstants::from_young(e, nu, 0.01)}, b.re, b.n0, PeriodicX{},
+                        OperatorForm::kCorrected, NumberDensity::kParticle);
+  PlasticState st;
+  st.resize(b.ps.size());
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  for (std::size_t i = 0; i < b.ps.size(); ++i) {
+    // The upper half slides by 1.5 l0 over the lower: new neighbours across y = 0.
+    b.ps.x[i] = b.ps.x0[i] + Vec2((b.ps.x0[i].y() > 0.0 ? 1.5 : 0.0) + u(rng), u(rng));
+    b.ps.theta[i] = u(rng);
+  }
+  const auto model = make_material_model(never_yields(e, nu));
+  const PlasticityHook hook{{model.get()}, &st};
+  const std::size_t bonds_before = op.bond_count();
+  ForceField f0;
+  op.compute(b.ps, 0.0, f0, &hook);
+  // The flags the return map would have set (this model never yields).
+  for (std::size_t i = 0; i < b.ps.size(); ++i) st.yielding[i] = std::abs(b.ps.x0[i].y()) < 3.0 ? 1 : 0;
+  st.tensile[b.center] = 1;
+  std::vector<double> strain, s0, s1;
+  op.strain_stress(b.ps, strain, s0, &st);
+  const double e0 = op.strain_energy(b.ps, &st);
+  const std::size_t added = op.bond_new_pairs(b.ps, hook);
+  EXPECT_GT(added, 20u);
+  EXPECT_GT(op.bond_count(), bonds_before);
+  expect_mirrored(op);
+  EXPECT_NEAR(op.strain_energy(b.ps, &st), e0, 1e-12 * e0);
+  op.strain_stress(b.ps, strain, s1, &st);
+  for (std::size_t k = 0; k < s0.size(); ++k) EXPECT_NEAR(s1[k], s0[k], 1e-12 * max_abs(s0));
+  // The tensile particle's row gained nothing; no bonded pair is inside the core.
+  const double core = kCoreDistance * b.l0;
+  for (std::size_t i = 0; i < b.ps.size(); ++i)
+    for (auto q = op.offset()[i]; q < op.offset()[i + 1]; ++q) {
+      const auto j = static_cast<std::size_t>(op.bonds()[static_cast<std::size_t>(q)].j);
+      const bool was_bonded = (b.ps.x0[j] - b.ps.x0[i]).norm() < b.re;
+      if (was_bonded) continue;
+      EXPECT_NE(i, b.center);
+      EXPECT_NE(j, b.center);
+      EXPECT_GT((b.ps.x[j] - b.ps.x[i]).norm(), core);
+    }
 }
 
 // A uniform plastic strain equal to the applied affine strain leaves interior particles

@@ -32,8 +32,9 @@ struct MaterialSpec {
   double friction_angle = 0.0;           ///< phi [deg], in [0, 90)
   double dilatancy_angle = 0.0;          ///< psi [deg], in [0, phi]
   YieldFit fit = YieldFit::kPlaneStrain;
-  bool cutting = true;                   ///< bonds are cut on tensile failure (apex return)
+  bool cutting = true;                   ///< bonds are cut on tensile failure (apex return) and separation in flow
   double network_share = 0.01;           ///< s: bond network stiffness kept in non-affine modes
+  double flow_relaxation = 1.0;          ///< share of a flowing pair's deformation its bond forgets per step
 };
 
 /// DEM contact between particles that are not bonded (never were, or cut). Active only

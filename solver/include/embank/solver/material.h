@@ -25,6 +25,7 @@ struct PlasticState {
   std::vector<double> equivalent;      ///< accumulated sqrt(2/3 de:de) of the deviatoric increments
   std::vector<double> dissipation;     ///< accumulated V sigma : d eps^p [J/m]
   std::vector<std::uint8_t> tensile;   ///< 1 when the last return went to the apex
+  std::vector<std::uint8_t> yielding;  ///< 1 when the last update was plastic (in flow)
   /// f / (kappa + alpha |I1| + sqrt J2) of the stress after the last update (a check of the
   /// return map: <= 0 when elastic, round-off when plastic).
   std::vector<double> yield_ratio;
@@ -34,6 +35,7 @@ struct PlasticState {
     equivalent.assign(n, 0.0);
     dissipation.assign(n, 0.0);
     tensile.assign(n, 0);
+    yielding.assign(n, 0);
   }
 };
 

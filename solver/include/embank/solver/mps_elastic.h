@@ -64,6 +64,7 @@ struct Bond {
   double a = 0.0;               ///< w_ij / |r0_ij|  [1/m]
   double b = 0.0;               ///< k 2 mu_ij d/n0 w_ij / |r0_ij|^2  [Pa/m2]
   std::int32_t j = 0;
+  std::int32_t broken = 0;      ///< 1 once cut in tension: the pair is never bonded again
 };
 
 /// Plasticity between the two passes: the material models (nullptr for elastic materials)
@@ -94,9 +95,10 @@ struct ForceField {
   std::vector<double> vol_strain;  ///< th_i (elastic part)
   std::vector<double> pressure;    ///< d/n0_i p_i, p_i = lambda' th_i (tension positive) [Pa]
   std::vector<double> pressure_damp;  ///< the same for the damping rates
-  std::vector<double> strain;          ///< total particle strain, 3 per particle (with plasticity)
+  std::vector<double> strain;          ///< corrected particle strain eps~_i, 3 per particle (with plasticity)
+  std::vector<double> network_strain;  ///< uncorrected particle strain eps_i, 3 per particle (with plasticity)
   std::vector<double> plastic_stress;  ///< C : eps^p, 3 per particle, current frame (with plasticity)
-  std::vector<double> divergence_stress;  ///< Q_i, 3 per particle, current frame (with plasticity)
+  std::vector<double> divergence_stress;  ///< M_i, 4 per particle (xx, xy, yx, yy), current frame (with plasticity)
 };
 
 /// A per-particle field in place of (v, omega) for the damping terms.
@@ -151,6 +153,31 @@ class MpsElasticOperator {
   /// its stress. Deterministic (particles in id order); call between steps.
   std::size_t cut_stretched_bonds(const ParticleSet& ps, const std::vector<std::uint8_t>& failing,
                                   const PlasticityHook* plastic = nullptr, double min_distance = 0.0);
+  /// What relax_flowing_bonds did: directed bonds relaxed, pairs cut.
+  struct Relaxation {
+    std::size_t rebased = 0, cut = 0;
+  };
+  /// The bond network forgets the deformation of plastic flow (docs/formulation.md,
+  /// "Plastic flow"). Each bond of a pair with one end in plastic flow (state.yielding) and
+  /// both ends plastic particles or wall particles moves its reference towards its current
+  /// shape, r0 += f R(theta_ij)^T u_ij with f = fraction[material] of the yielding end. With
+  /// f = 1 the pair's u vanishes and its weights become those of its current length (the
+  /// bond ends beyond re: counted as cut), and a particle whose bonds all relaxed so gets
+  /// the moment correction K_i of its current neighbourhood. The plastic strain of each
+  /// plastic particle whose strain changed is shifted by that change, so that its stress is
+  /// the one the return map gave. The energy the model no longer holds is added to
+  /// state.dissipation of each particle. A linear elastic particle keeps every bond.
+  /// Deterministic; call between steps.
+  Relaxation relax_flowing_bonds(const ParticleSet& ps, const PlasticityHook& plastic,
+                                 const std::vector<double>& fraction);
+  /// Bonds the pairs closer than re that have none, where both ends take part (plastic or
+  /// wall particles), one of them is in plastic flow, neither failed in tension (a pair cut
+  /// in tension stays cut), and the pair is outside the bonded core; a new pair starts
+  /// undeformed (r0 = R(theta_ij)^T r), so the energy does not change. Returns the number
+  /// of pairs bonded. Call between steps.
+  std::size_t bond_new_pairs(const ParticleSet& ps, const PlasticityHook& plastic);
+  /// K_i of each particle (xx, yy, xy): the identity until its bonds relax.
+  const std::vector<double>& correction() const { return correction_; }
   /// Whether bond q (an index into bonds()) is still active.
   bool bond_alive(std::size_t q) const { return bonds_[q].a != 0.0 || bonds_[q].b != 0.0; }
   /// Bonds cut so far that had particle i at one end.
@@ -173,6 +200,14 @@ class MpsElasticOperator {
                     const DampedField* rates) const;
   /// cos and sin of theta_i / 2 into half_cos_, half_sin_ (for the helper passes).
   void update_half_angles(const ParticleSet& ps) const;
+  /// k 2 mu_ij d/n0: b_ij = pair_shear w / |r0|^2 (harmonic mean of the shear moduli).
+  double pair_shear(std::size_t i, std::size_t j, double k) const;
+  bool has_model(const PlasticityHook& plastic, std::size_t i) const;
+  bool takes_part(const ParticleSet& ps, const PlasticityHook& plastic, std::size_t i) const;
+  void build_mirror();
+  /// Particle i's share of strain_energy (plastic form when plastic != nullptr), and its
+  /// plastic-branch particle strain into strain[3] when given. Needs update_half_angles.
+  double energy_of(const ParticleSet& ps, std::size_t i, const PlasticState* plastic, double* strain) const;
   /// Particle strain eps_i (3 per particle, current frame), helper for outputs and cutting.
   void particle_strain(const ParticleSet& ps, std::vector<double>& strain, bool plastic_normalisation) const;
 
@@ -180,6 +215,10 @@ class MpsElasticOperator {
   std::vector<Bond> bonds_;
   std::vector<std::int64_t> mirror_;  ///< index of bond j -> i for each bond i -> j
   std::vector<std::int32_t> cut_count_;
+  /// K_i, the moment correction of the plastic branch's strain, 3 per particle (xx, yy, xy).
+  std::vector<double> correction_;
+  std::vector<std::uint8_t> part_;  ///< scratch of relax_flowing_bonds
+  double form_k_ = 1.0;             ///< k of the operator form
   std::vector<double> lambda_vol_;    ///< lambda' per particle
   std::vector<double> lambda_;        ///< lambda per particle (stress output)
   std::vector<double> mu_;            ///< mu per particle (stress output)

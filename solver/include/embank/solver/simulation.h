@@ -197,6 +197,9 @@ class Simulation {
   bool cutting() const { return cutting_enabled_; }
   const PlasticState& plastic_state() const { return plastic_; }
   std::size_t bonds_cut() const { return bonds_cut_; }
+  /// The energy booked at bond cuts in tension so far in this stage [J/m] (the model's
+  /// energy before minus after each cut).
+  double fracture_loss() const { return loss_fracture_; }
   /// Where the time of the steps and stages so far went.
   const PhaseTimes& phase_times() const { return times_; }
   /// The contact model, or nullptr when the scene runs none.
@@ -255,6 +258,11 @@ class Simulation {
   PlasticityHook hook_;
   PlasticState plastic_;
   bool plastic_enabled_ = false, cutting_enabled_ = false;
+  /// Per material: the share of a flowing pair's deformation its bond forgets per step;
+  /// relaxing_ when some share is positive.
+  std::vector<double> relax_fraction_;
+  bool relaxing_ = false;
+  std::vector<Vec2> x_bonded_;  ///< positions when new pairs were last bonded
   std::size_t bonds_cut_ = 0;
   double loss_fracture_ = 0.0, plastic_at_stage_ = 0.0, contact_at_stage_ = 0.0;
   std::unique_ptr<ContactModel> contact_;
