@@ -13,8 +13,18 @@ target_link_libraries(embank_run PUBLIC embank_solver embank_postproc embank_sta
 
 target_compile_definitions(embank_run PRIVATE EMBANK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+# embank_cli: `embank record`, `embank newmark` and `embank section` as functions (plain
+# options in, the printed JSON out), for the executable and apps/tests. A static library:
+# what links only the record commands does not load gmsh or HDF5.
+add_library(embank_cli record_commands.cpp screening_commands.cpp screening_read.cpp section_command.cpp)
+target_include_directories(embank_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(embank_cli PUBLIC embank_seismic embank_geometry nlohmann_json::nlohmann_json
+  PRIVATE embank_postproc embank_warnings)
+
 # CLI11 is slow to compile: it is included in this one translation unit only.
 add_executable(embank embank.cpp)
-target_link_libraries(embank PRIVATE embank_run embank_verify embank_seismic CLI11::CLI11 OpenMP::OpenMP_CXX embank_warnings)
+target_link_libraries(embank PRIVATE embank_run embank_verify embank_cli CLI11::CLI11 OpenMP::OpenMP_CXX embank_warnings)
 target_compile_definitions(embank PRIVATE EMBANK_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   EMBANK_BUILD_DIR="${CMAKE_BINARY_DIR}")
+
+add_subdirectory(tests)

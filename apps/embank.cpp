@@ -14,15 +14,15 @@
 #include "embank/core/error.h"
 #include "embank/core/scene.h"
 #include "embank/core/version.h"
-#include "embank/seismic/record_commands.h"
-#include "embank/seismic/screening_commands.h"
-#include "embank/geometry/section_command.h"
 #include "calibrate_command.h"
 #include "srm_command.h"
 #include "stability_command.h"
 #include "analyse_command.h"
+#include "record_commands.h"
 #include "report_command.h"
 #include "run_driver.h"
+#include "screening_commands.h"
+#include "section_command.h"
 #include "verify/verify_driver.h"
 
 #ifndef EMBANK_SOURCE_DIR
@@ -93,18 +93,18 @@ int main(int argc, char** argv) {
   // embank record info|spectrum|process|synth
   auto* record = app.add_subcommand("record", "Ground-motion records: read, characterise, process, synthesise");
   record->require_subcommand(1);
-  auto add_input = [](CLI::App* c, embank::seismic::RecordInput& in) {
+  auto add_input = [](CLI::App* c, embank::app::RecordInput& in) {
     c->add_option("file", in.file, "Record file (PEER AT2, K-NET, COSMOS V2, USGS SMC, text, CSV)")->required();
     c->add_option("--format", in.format, "Format instead of sniffing it");
     c->add_option("--unit", in.unit, "Acceleration unit of a plain file: g, gal or m/s2");
     c->add_option("--dt", in.dt, "Sample interval [s] of a one-value-per-line file");
     c->add_option("--component", in.component, "Component of a multi-component file");
   };
-  embank::seismic::RecordInfoOptions info_opt;
+  embank::app::RecordInfoOptions info_opt;
   auto* rinfo = record->add_subcommand("info", "Format, units and intensity measures");
   add_input(rinfo, info_opt.input);
   rinfo->add_flag("--json", json, "One JSON object");
-  embank::seismic::RecordSpectrumOptions spec_opt;
+  embank::app::RecordSpectrumOptions spec_opt;
   std::string periods, freqs;
   auto* rspec = record->add_subcommand("spectrum", "Response spectrum (Nigam-Jennings)");
   add_input(rspec, spec_opt.input);
@@ -112,13 +112,13 @@ int main(int argc, char** argv) {
   rspec->add_option("--periods", periods, "Comma-separated periods [s]");
   rspec->add_option("--freqs", freqs, "Comma-separated frequencies [Hz]");
   rspec->add_flag("--json", json, "One JSON object");
-  embank::seismic::RecordProcessOptions proc_opt;
+  embank::app::RecordProcessOptions proc_opt;
   auto* rproc = record->add_subcommand("process", "Apply processing steps and write the record");
   add_input(rproc, proc_opt.input);
   rproc->add_option("steps", proc_opt.steps, "Steps, e.g. baseline:2 bandpass:0.1:25:4 scale-pga:0.3");
   rproc->add_option("-o,--output", proc_opt.output, "Output file")->required();
   rproc->add_flag("--json", json, "One JSON object");
-  embank::seismic::RecordSynthOptions synth_opt;
+  embank::app::RecordSynthOptions synth_opt;
   auto* rsynth = record->add_subcommand("synth", "Stochastic synthetic accelerogram (Kanai-Tajimi), seeded");
   rsynth->add_option("--duration", synth_opt.duration, "Length [s]")->capture_default_str();
   rsynth->add_option("--pga", synth_opt.pga, "Target PGA [g]")->capture_default_str();
@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
 
   // embank newmark
   auto* newmark = app.add_subcommand("newmark", "Sliding-block screening (SLAMMER v1.1 conventions)");
-  embank::seismic::NewmarkCommandOptions nm;
+  embank::app::NewmarkCommandOptions nm;
   std::string nm_file, batch;
   bool empirical = false;
   double magnitude = 0.0, ts = 0.0;
@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
   // embank section
   auto* section = app.add_subcommand("section", "Build a scene's particle lattice (HDF5 + XDMF) and report it");
   std::string section_scene;
-  embank::geometry::SectionOptions section_opt;
+  embank::app::SectionOptions section_opt;
   section->add_option("scene", section_scene, "Scene file")->required();
   section->add_option("-o,--output", section_opt.out_dir, "Output folder")->capture_default_str();
   section->add_flag("--json", json, "One JSON object");
@@ -269,28 +269,28 @@ int main(int argc, char** argv) {
       std::cout << (json ? j.dump() : j.dump(2)) << std::endl;
       return 0;
     };
-    if (*rinfo) return print(embank::seismic::record_info(info_opt));
+    if (*rinfo) return print(embank::app::record_info(info_opt));
     if (*rspec) {
-      if (!periods.empty()) spec_opt.periods = embank::seismic::parse_number_list(periods, "--periods");
-      if (!freqs.empty()) spec_opt.freqs = embank::seismic::parse_number_list(freqs, "--freqs");
-      return print(embank::seismic::record_spectrum(spec_opt));
+      if (!periods.empty()) spec_opt.periods = embank::app::parse_number_list(periods, "--periods");
+      if (!freqs.empty()) spec_opt.freqs = embank::app::parse_number_list(freqs, "--freqs");
+      return print(embank::app::record_spectrum(spec_opt));
     }
-    if (*rproc) return print(embank::seismic::record_process(proc_opt));
-    if (*rsynth) return print(embank::seismic::record_synth(synth_opt));
+    if (*rproc) return print(embank::app::record_process(proc_opt));
+    if (*rsynth) return print(embank::app::record_synth(synth_opt));
     if (*newmark) {
       if (!batch.empty() && !ky_from.empty()) {
         throw embank::InputError("", 0, "--ky-from", "no --ky-from with --batch (the CSV gives each row's ky)");
       }
-      if (!batch.empty()) return print(embank::seismic::newmark_batch_command(batch));
+      if (!batch.empty()) return print(embank::app::newmark_batch_command(batch));
       if (!ky_from.empty()) nm.ky_g = embank::app::scene_yield_coefficient(embank::load_scene(ky_from));
       if (nm_file.empty()) throw embank::InputError("", 0, "newmark", "name a record FILE or --batch CASES.csv");
       if (empirical) {
-        embank::seismic::NewmarkEmpiricalOptions e;
+        embank::app::NewmarkEmpiricalOptions e;
         e.file = nm_file;
         e.ky_g = nm.ky_g;
         if (newmark->count("--magnitude")) e.magnitude = magnitude;
         if (newmark->count("--ts")) e.ts_s = ts;
-        auto j = embank::seismic::newmark_empirical_command(e);
+        auto j = embank::app::newmark_empirical_command(e);
         if (!ky_from.empty()) j["ky_from"] = ky_from;
         return print(j);
       }
@@ -301,7 +301,7 @@ int main(int argc, char** argv) {
       if (newmark->count("--vs-base")) nm.vs_base_mps = vs_base;
       if (newmark->count("--damping")) nm.damping = damping;
       if (newmark->count("--ref-strain")) nm.ref_strain = ref_strain;
-      auto j = embank::seismic::newmark_command(nm);
+      auto j = embank::app::newmark_command(nm);
       if (!ky_from.empty()) j["ky_from"] = ky_from;
       return print(j);
     }
@@ -311,11 +311,11 @@ int main(int argc, char** argv) {
     if (*report_cmd) return print(embank::app::make_report(rep_opt));
     if (*calibrate) return embank::app::calibrate_main(calib_opt, json);
     if (*section) {
-      const auto report = embank::geometry::section_command(embank::load_scene(section_scene), section_opt);
+      const auto report = embank::app::section_command(embank::load_scene(section_scene), section_opt);
       if (json) {
         std::cout << report.dump() << std::endl;
       } else {
-        std::cout << embank::geometry::section_text(report);
+        std::cout << embank::app::section_text(report);
       }
       return 0;
     }

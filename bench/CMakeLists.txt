@@ -3,7 +3,7 @@ add_executable(embank_bench bench_kernels.cpp)
 target_link_libraries(embank_bench PRIVATE embank_solver benchmark::benchmark embank_warnings embank_tuning)
 
 add_executable(embank_bench_screening bench_screening.cpp)
-target_link_libraries(embank_bench_screening PRIVATE embank_seismic benchmark::benchmark embank_warnings embank_tuning)
+target_link_libraries(embank_bench_screening PRIVATE embank_seismic embank_cli benchmark::benchmark embank_warnings embank_tuning)
 target_compile_definitions(embank_bench_screening PRIVATE EMBANK_SHARED_DIR="${EMBANK_SHARED_DIR}")
 
 add_executable(embank_bench_records bench_records.cpp)

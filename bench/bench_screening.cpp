@@ -1,4 +1,4 @@
-// Sliding-block screening (seismic/newmark.h, screening_commands.h). Targets of issue 5:
+// Sliding-block screening (seismic/newmark.h, apps/screening_commands.h). Targets of issue 5:
 // rigid block on a 20,000-sample record under 1 ms; 18 records x 5 ky x 2 polarities in one
 // batch under 0.5 s for the whole process.
 //
@@ -24,11 +24,12 @@
 
 #include "embank/seismic/io.h"
 #include "embank/seismic/newmark.h"
-#include "embank/seismic/screening_commands.h"
+#include "screening_commands.h"
 
 namespace {
 
 using namespace embank::seismic;
+using namespace embank::app;
 namespace fs = std::filesystem;
 
 /// 20,000 samples at 0.005 s of deterministic band-limited noise under an envelope, peak

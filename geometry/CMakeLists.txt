@@ -10,16 +10,15 @@ add_library(embank_lattice
 target_include_directories(embank_lattice PUBLIC include)
 target_link_libraries(embank_lattice PUBLIC embank_core PRIVATE embank_warnings)
 
-# embank_geometry: everything that needs gmsh (building and importing gmsh models), the
-# lattice of any scene (build.h) and `embank section` (HDF5 + XDMF through embank_postproc).
-# Only what builds sections links it: loading libgmsh costs about 0.1 s per process.
+# embank_geometry: everything that needs gmsh (building and importing gmsh models) and the
+# lattice of any scene (build.h). Only what builds sections links it: loading libgmsh costs
+# about 0.1 s per process.
 add_library(embank_geometry
   src/gmsh_model.cpp
-  src/build.cpp
-  src/section_command.cpp)
+  src/build.cpp)
 target_include_directories(embank_geometry PUBLIC include)
 target_link_libraries(embank_geometry
-  PUBLIC embank_lattice embank_postproc nlohmann_json::nlohmann_json
+  PUBLIC embank_lattice
   PRIVATE gmsh::gmsh OpenMP::OpenMP_CXX embank_warnings)
 
 add_subdirectory(tests)

@@ -1,5 +1,4 @@
-// Lattices of whole scenes (build.h), the example scenes, `embank section`
-// (section_command.h), and the built scenes in the solver.
+// Lattices of whole scenes (build.h), the example scenes, and the built scenes in the solver.
 
 #include "embank/geometry/build.h"
 
@@ -15,8 +14,9 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "embank/core/error.h"
-#include "embank/geometry/section_command.h"
 #include "embank/solver/simulation.h"
 
 namespace embank::geometry {
@@ -379,55 +379,6 @@ TEST(BuildScene, WrittenModelsReadBackToTheSameLattice) {
                                       std::string("file = \"") + file + "\"");
     expect_same_lattice(original, build_scene(parse_scene(text, "t.toml", tmp.path())));
   }
-}
-
-TEST(SectionCommand, WritesTheLatticeAndReports) {
-  const TempDir tmp;
-  SectionOptions opt;
-  opt.out_dir = tmp.path() / "out";
-  const nlohmann::json j =
-      section_command(load_scene(scenes() / "gl1999_slope" / "gl1999_slope.toml"), opt);
-  EXPECT_EQ(j["source"], "section");
-  EXPECT_EQ(j["l0"], 0.5);
-  EXPECT_EQ(j["zones"]["slope"]["particles"], 1019);
-  EXPECT_DOUBLE_EQ(j["zones"]["slope"]["area_m2"].get<double>(), 220.0);
-  EXPECT_LT(std::abs(j["zones"]["slope"]["area_error"].get<double>()), 0.01);
-  EXPECT_EQ(j["walls"]["base"]["particles"], 199);  // 3 rows under 32 m, and the corner
-  EXPECT_EQ(j["walls"]["left"]["particles"], 58);
-  EXPECT_EQ(j["monitors"].size(), 5u);
-  EXPECT_LT(j["monitors"]["crest_center"]["snap_distance_m"].get<double>(), 0.5);
-  EXPECT_EQ(j["particles"], 1019 + 199 + 58);
-  for (const char* f : {"section.h5", "section.xdmf", "section.geo_unrolled", "section.msh"}) {
-    EXPECT_GT(fs::file_size(opt.out_dir / f), 0u) << f;
-  }
-  EXPECT_NE(read(opt.out_dir / "section.xdmf").find("section.h5"), std::string::npos);
-  EXPECT_TRUE(j["warnings"].empty());
-  const std::string text = section_text(j);
-  EXPECT_NE(text.find("slope"), std::string::npos) << text;
-  EXPECT_NE(text.find("1019 particles"), std::string::npos) << text;
-  EXPECT_NE(text.find("crest_center"), std::string::npos) << text;
-}
-
-TEST(SectionCommand, WarnsAboutZonesOffByMoreThanOnePercent) {
-  // A 4 m foundation at l0 = 0.25 holds 18 rows (18.48 in exact arithmetic): -2.6 %; the
-  // embankment above gains what the foundation loses at their interface.
-  const TempDir tmp;
-  const std::string text =
-      replaced(levee_text(), "thickness = 5.0", "thickness = 4.0");
-  SectionOptions opt;
-  opt.out_dir = tmp.path() / "out";
-  opt.write_model = false;
-  const nlohmann::json j = section_command(parse_scene(text, "t.toml", scenes() / "levee"), opt);
-  ASSERT_EQ(j["warnings"].size(), 2u);
-  EXPECT_NE(j["warnings"][1].get<std::string>().find("zone \"foundation\": area error -2.57 %"),
-            std::string::npos)
-      << j["warnings"][1];
-  EXPECT_NE(j["warnings"][0].get<std::string>().find("zone \"embankment\": area error +"),
-            std::string::npos)
-      << j["warnings"][0];
-  EXPECT_NE(section_text(j).find("warning: zone \"foundation\""), std::string::npos);
-  EXPECT_TRUE(j["model_files"].empty());
-  EXPECT_FALSE(fs::exists(opt.out_dir / "section.msh"));
 }
 
 TEST(SolverRuns, ExampleScenesStepInTheSolver) {

@@ -19,11 +19,13 @@
 #include "embank/core/error.h"
 #include "embank/seismic/empirical.h"
 #include "embank/seismic/newmark.h"
-#include "embank/seismic/screening_commands.h"
 #include "embank/seismic/spectrum.h"
+#include "screening_commands.h"
 
-namespace embank::seismic {
+namespace embank::app {
 namespace {
+
+using namespace seismic;
 
 namespace fs = std::filesystem;
 
@@ -356,4 +358,4 @@ TEST(NewmarkBatchRealRecords, ReadsWithReadRecord) {
 }
 
 }  // namespace
-}  // namespace embank::seismic
+}  // namespace embank::app

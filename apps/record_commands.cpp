@@ -1,6 +1,6 @@
-// The `embank record ...` commands (embank/seismic/record_commands.h).
+// The `embank record ...` commands (record_commands.h).
 
-#include "embank/seismic/record_commands.h"
+#include "record_commands.h"
 
 #include <charconv>
 #include <cmath>
@@ -11,7 +11,10 @@
 #include "embank/seismic/spectrum.h"
 #include "embank/seismic/synth.h"
 
-namespace embank::seismic {
+namespace embank::app {
+
+using namespace seismic;
+
 namespace {
 
 constexpr double kCm = 100.0;
@@ -183,4 +186,4 @@ nlohmann::json record_synth(const RecordSynthOptions& opt) {
   return j;
 }
 
-}  // namespace embank::seismic
+}  // namespace embank::app

@@ -2,13 +2,16 @@
 // Separate from screening_commands.cpp so that code passing its own RecordLoader links
 // without the readers.
 
-#include "embank/seismic/io.h"
-#include "embank/seismic/screening_commands.h"
+#include "screening_commands.h"
 
-namespace embank::seismic {
+#include "embank/seismic/io.h"
+
+namespace embank::app {
 namespace {
 
-Record read_default(const std::filesystem::path& file) { return read_record(file); }
+seismic::Record read_default(const std::filesystem::path& file) {
+  return seismic::read_record(file);
+}
 
 }  // namespace
 
@@ -24,4 +27,4 @@ nlohmann::json newmark_batch_command(const std::filesystem::path& csv) {
   return newmark_batch_command(csv, read_default);
 }
 
-}  // namespace embank::seismic
+}  // namespace embank::app

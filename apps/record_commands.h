@@ -1,8 +1,7 @@
 #pragma once
 // The `embank record ...` commands as functions: each takes a plain options struct (what the
 // command line parsed) and returns the JSON object the command prints. Bad input throws
-// InputError (exit code 2). Implemented in seismic/src/record_commands.cpp; documented with
-// examples in docs/seismic-records.md.
+// InputError (exit code 2). Documented with examples in docs/seismic-records.md.
 
 #include <cstdint>
 #include <numbers>
@@ -15,7 +14,7 @@
 #include "embank/seismic/io.h"
 #include "embank/seismic/record.h"
 
-namespace embank::seismic {
+namespace embank::app {
 
 /// Which record to read and how (shared by info, spectrum and process).
 struct RecordInput {
@@ -84,12 +83,12 @@ struct RecordSynthOptions {
 nlohmann::json record_synth(const RecordSynthOptions& opt);
 
 /// Reads `in` (the options of read_record from the strings of the command line).
-Record read_input(const RecordInput& in);
+seismic::Record read_input(const RecordInput& in);
 
 /// The `record info` object of a record already in memory.
-nlohmann::json info_json(const Record& rec);
+nlohmann::json info_json(const seismic::Record& rec);
 
 /// "0.1,0.2, 0.5" (commas and/or spaces) -> numbers; InputError (key `key`) on anything else.
 std::vector<double> parse_number_list(std::string_view text, const std::string& key);
 
-}  // namespace embank::seismic
+}  // namespace embank::app

@@ -9,7 +9,7 @@
 
 #include "embank/core/scene.h"
 
-namespace embank::geometry {
+namespace embank::app {
 
 struct SectionOptions {
   std::filesystem::path out_dir = "section";
@@ -39,4 +39,4 @@ nlohmann::json section_command(const Scene& scene, const SectionOptions& options
 /// The report as readable text (what `embank section` prints without --json).
 std::string section_text(const nlohmann::json& report);
 
-}  // namespace embank::geometry
+}  // namespace embank::app

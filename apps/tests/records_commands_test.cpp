@@ -1,7 +1,7 @@
 // The `embank record ...` command functions (record_commands.h): the JSON they return and
 // the errors they raise, on files the tests write.
 
-#include "embank/seismic/record_commands.h"
+#include "record_commands.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -14,8 +14,10 @@
 
 #include "embank/core/error.h"
 
-namespace embank::seismic {
+namespace embank::app {
 namespace {
+
+using namespace seismic;
 
 namespace fs = std::filesystem;
 
@@ -151,4 +153,4 @@ TEST(RecordCommandsLists, ParseNumberList) {
 }
 
 }  // namespace
-}  // namespace embank::seismic
+}  // namespace embank::app

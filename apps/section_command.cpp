@@ -1,4 +1,4 @@
-#include "embank/geometry/section_command.h"
+#include "section_command.h"
 
 #include <chrono>
 #include <cmath>
@@ -9,7 +9,10 @@
 #include "embank/geometry/lattice.h"
 #include "embank/postproc/results_writer.h"
 
-namespace embank::geometry {
+namespace embank::app {
+
+using namespace geometry;
+
 namespace {
 
 const char* source_name(GeometrySource s) {
@@ -184,4 +187,4 @@ std::string section_text(const nlohmann::json& r) {
   return out;
 }
 
-}  // namespace embank::geometry
+}  // namespace embank::app

@@ -24,11 +24,11 @@
 
 #include "embank/seismic/record.h"
 
-namespace embank::seismic {
+namespace embank::app {
 
 /// Reads the record of a file. The commands use read_record (io.h) unless given another
 /// (the tests count reads with one).
-using RecordLoader = std::function<Record(const std::filesystem::path&)>;
+using RecordLoader = std::function<seismic::Record(const std::filesystem::path&)>;
 
 struct NewmarkCommandOptions {
   std::filesystem::path file;
@@ -52,14 +52,15 @@ struct NewmarkEmpiricalOptions {
 
 /// One sliding-block analysis of a record already read: the single-command JSON object.
 /// Option errors name the command-line option (key "--ky", ...).
-nlohmann::json newmark_analysis(const Record& rec, const NewmarkCommandOptions& opt);
+nlohmann::json newmark_analysis(const seismic::Record& rec, const NewmarkCommandOptions& opt);
 
 /// `embank newmark FILE ...`: reads opt.file with read_record, then newmark_analysis.
 nlohmann::json newmark_command(const NewmarkCommandOptions& opt);
 nlohmann::json newmark_command(const NewmarkCommandOptions& opt, const RecordLoader& load);
 
 /// Empirical estimates for a record already read (PGA, PGV and Sa(1.5 Ts) from it).
-nlohmann::json newmark_empirical_analysis(const Record& rec, const NewmarkEmpiricalOptions& opt);
+nlohmann::json newmark_empirical_analysis(const seismic::Record& rec,
+                                          const NewmarkEmpiricalOptions& opt);
 
 /// `embank newmark FILE --empirical ...`.
 nlohmann::json newmark_empirical_command(const NewmarkEmpiricalOptions& opt);
@@ -75,4 +76,4 @@ nlohmann::json newmark_empirical_command(const NewmarkEmpiricalOptions& opt,
 nlohmann::json newmark_batch_command(const std::filesystem::path& csv);
 nlohmann::json newmark_batch_command(const std::filesystem::path& csv, const RecordLoader& load);
 
-}  // namespace embank::seismic
+}  // namespace embank::app

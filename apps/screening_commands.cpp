@@ -1,8 +1,8 @@
 // The `embank newmark` command functions (screening_commands.h): option checks, the JSON
 // each prints, and the batch CSV. The overloads that read with read_record are in
-// screening_read.cpp, so that code given its own RecordLoader does not need io.cpp.
+// screening_read.cpp, so that code given its own RecordLoader does not need the readers.
 
-#include "embank/seismic/screening_commands.h"
+#include "screening_commands.h"
 
 #include <algorithm>
 #include <charconv>
@@ -20,7 +20,10 @@
 #include "embank/seismic/newmark.h"
 #include "embank/seismic/spectrum.h"
 
-namespace embank::seismic {
+namespace embank::app {
+
+using namespace seismic;
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -405,4 +408,4 @@ nlohmann::json newmark_batch_command(const fs::path& csv, const RecordLoader& lo
   return out;
 }
 
-}  // namespace embank::seismic
+}  // namespace embank::app
