@@ -1,6 +1,8 @@
 #pragma once
-// Reading and writing ground-motion records. Implemented in seismic/src/io.cpp; the layouts
-// each reader accepts are described in docs/seismic-records.md.
+// Reading and writing ground-motion records. Implemented in seismic/src/io.cpp (format
+// detection and dispatch) and one file per format (io_peer.cpp, io_knet.cpp, io_cosmos.cpp,
+// io_smc.cpp, io_text.cpp); the layouts each reader accepts are described in
+// docs/seismic-records.md.
 
 #include <filesystem>
 #include <optional>
