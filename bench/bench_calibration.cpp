@@ -1,4 +1,4 @@
-// Scenario benchmark of the system-level calibration (issue 8): c, phi of the levee fill
+// Scenario benchmark of the system-level calibration: c, phi of the levee fill
 // and the damping ratio h fitted to embank's own noisy observations of the coarse levee
 // (scenes/levee/levee.toml at l0 = 0.5 m, fill made drucker_prager, 5 s runs: a 4 s sine
 // burst at 2 Hz at two PGA levels), from starts 30 % off. Prints one JSON object with the

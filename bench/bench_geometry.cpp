@@ -1,4 +1,4 @@
-// Building section lattices (issue 4: a million particles in under 5 s).
+// Building section lattices (target: a million particles in under 5 s).
 //  BM_BuildSection/N: build_scene() of the levee of scenes/levee (crest 6 m, H 5 m, slopes
 //    1:2, 10 m margins, 5 m foundation, base wall) with l0 chosen for about N soil
 //    particles: gmsh session, model built through the API and read back, checks, zone

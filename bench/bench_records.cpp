@@ -1,4 +1,4 @@
-// Record processing kernels of seismic/ (Google Benchmark). The issue-5 target: a 100-period
+// Record processing kernels of seismic/ (Google Benchmark). The target: a 100-period
 // response spectrum (Nigam-Jennings, 5 % damping) on a 20,000-sample record under 50 ms.
 // The record is a synthetic one (synth.h, seed 1) of 20,000 samples at 0.005 s.
 #include <benchmark/benchmark.h>

@@ -1,4 +1,4 @@
-// Sliding-block screening (seismic/newmark.h, apps/screening_commands.h). Targets of issue 5:
+// Sliding-block screening (seismic/newmark.h, apps/screening_commands.h). Targets: the
 // rigid block on a 20,000-sample record under 1 ms; 18 records x 5 ky x 2 polarities in one
 // batch under 0.5 s for the whole process.
 //

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The standard levee benchmark (issue 6): scenes/levee/levee.toml at the given lattice
+# The standard levee benchmark: scenes/levee/levee.toml at the given lattice
 # spacings, every stage (geostatic, the 20 s dynamic stage, settle), 2 threads unless
 # THREADS says otherwise. Prints a Markdown table for docs/performance.md: particles,
 # steps, dt, wall time of the stages and where it went (solver PhaseTimes).
 #
-#   bench/run_levee.sh 0.25 0.1            # the issue's two resolutions
+#   bench/run_levee.sh 0.25 0.1            # the two benchmark resolutions
 #   DYNAMIC_S=1 SETTLE_S=0.2 bench/run_levee.sh 0.1   # stages cut short (rate and dt only)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -40,7 +40,7 @@ struct Case {
 const std::vector<Case>& all_cases();
 /// The elasto-plastic cases (verify_plastic.cpp), part of all_cases().
 std::vector<Case> plastic_cases();
-/// The seismic cases of issue 6 (verify_seismic.cpp), part of all_cases().
+/// The seismic cases (verify_seismic.cpp), part of all_cases().
 std::vector<Case> seismic_cases();
 /// The calibration twin experiment (verify_calib.cpp), part of all_cases().
 std::vector<Case> calibration_cases();

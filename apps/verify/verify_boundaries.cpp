@@ -1,4 +1,4 @@
-// The lateral-boundary case of issue 6 (docs/boundaries.md): with free_field sides the
+// The lateral-boundary case (docs/boundaries.md): with free_field sides the
 // standard levee's crest residual settlement hardly depends on how far the foundation
 // extends beyond the toes.
 #include <algorithm>
@@ -87,7 +87,7 @@ LeveeRun levee_with_margin(double margin, double l0, double motion_s) {
 // The standard levee (scenes/levee/levee.toml: 5 m levee on a 5 m foundation, DP
 // materials, h = 0.05) with free_field sides, its synthetic motion cut to 4 s (quick: 2 s)
 // and settle at most 2 s. Value: the crest settlement with 20 m margins; reference: the
-// same with 10 m; the issue's criterion is a change under 5 %.
+// same with 10 m; the criterion is a change under 5 %.
 std::vector<Row> run_lateral_margin(bool quick) {
   std::vector<Row> rows;
   const double motion_s = quick ? 2.0 : 4.0;
@@ -109,7 +109,7 @@ std::vector<Case> boundary_cases() {
   return {
       {"lateral_margin",
        "standard levee with free_field sides, synthetic 0.4 g motion cut to 4 s: crest residual settlement "
-       "with 20 m margins vs 10 m, change under 5 % (issue 6)",
+       "with 20 m margins vs 10 m, change under 5 %",
        run_lateral_margin},
   };
 }

@@ -1,4 +1,4 @@
-// Calibration twin experiment (issue 8): observations synthesised by embank itself with
+// Calibration twin experiment: observations synthesised by embank itself with
 // known c, phi, h plus seeded Gaussian noise, fitted by the system-level calibration
 // (calibration/system.h) from starting points 30 % off. The slope is small and cheap
 // (about 80 particles at l0 = 0.5 m, 130 at 0.4 m, 330 at 0.25 m) and runs through the public Simulation
@@ -155,7 +155,7 @@ std::vector<Case> calibration_cases() {
   return {
       {"calib_twin",
        "twin experiment: c, phi, h of a small slope recovered from embank's own noisy observations at two PGA "
-       "levels, starts 30 % off (issue 8)",
+       "levels, starts 30 % off",
        run_calib_twin},
   };
 }

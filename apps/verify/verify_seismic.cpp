@@ -1,4 +1,4 @@
-// The seismic verification cases of issue 6: the soil column driven at its rigid base by a
+// The seismic verification cases: the soil column driven at its rigid base by a
 // record (column_record, validation.md item 3) through the scene's record machinery.
 #include <chrono>
 #include <cmath>

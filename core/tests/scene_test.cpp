@@ -973,7 +973,7 @@ TEST(SceneSchema, MarkdownDocIsUpToDate) {
       << expected;
 }
 
-// ---- [[stages]] and the record / synthetic motions (issue 6) --------------------------------
+// ---- [[stages]] and the record / synthetic motions ------------------------------------------
 
 TEST(SceneStages, WithoutStagesTheGeostaticAndTimeTablesGiveTheStages) {
   const Scene s = parse(std::string(kBase));

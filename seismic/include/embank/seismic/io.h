@@ -21,7 +21,7 @@ struct ReadOptions {
   std::optional<double> dt;       ///< [s] sample interval for one-value-per-line text
   std::string component;          ///< K-NET/KiK-net and multi-component files: which one
   /// K-NET/KiK-net: require max |acc| after mean removal to equal the header's
-  /// `Max. Acc. (gal)` to 3 decimals (an InputError otherwise). Added for issue 5.
+  /// `Max. Acc. (gal)` to 3 decimals (an InputError otherwise).
   bool check_header_peak = true;
 };
 
@@ -37,7 +37,7 @@ Record read_record(const std::filesystem::path& file, const ReadOptions& opt = {
 
 /// Every component of a record set: for K-NET/KiK-net every sibling file with the same stem
 /// and a component extension (.NS .EW .UD, .NS1 .EW1 .UD1, .NS2 .EW2 .UD2) that exists, for
-/// COSMOS every channel of the file, otherwise the one record. Added for issue 5.
+/// COSMOS every channel of the file, otherwise the one record.
 std::vector<Record> read_components(const std::filesystem::path& file, const ReadOptions& opt = {});
 
 /// The format read_record would use for this file ("peer-at2", ...). Throws InputError
@@ -50,16 +50,16 @@ std::string sniff_format(const std::filesystem::path& file);
 void write_record(const std::filesystem::path& file, const Record& rec);
 
 /// "g", "gal" (also "cm/s2"), "m/s2" (also "mps2", "m/s^2") -> unit. Throws InputError
-/// (key = `key`) for anything else. Added for issue 5.
+/// (key = `key`) for anything else.
 AccelUnit parse_unit(std::string_view text, const std::string& key = "unit");
 
-/// "g", "gal", "m/s2". Added for issue 5.
+/// "g", "gal", "m/s2".
 std::string unit_name(AccelUnit unit);
 
-/// m/s2 per file unit: 9.80665 for g, 0.01 for gal, 1 for m/s2. Added for issue 5.
+/// m/s2 per file unit: 9.80665 for g, 0.01 for gal, 1 for m/s2.
 double unit_to_mps2(AccelUnit unit);
 
-/// "acceleration", "velocity", "displacement". Added for issue 5.
+/// "acceleration", "velocity", "displacement".
 std::string quantity_name(Quantity q);
 
 }  // namespace embank::seismic
