@@ -11,6 +11,7 @@
 #include "embank/postproc/residual.h"
 #include "embank/solver/simulation.h"
 #include "verify.h"
+#include "verify_levee.h"
 #include "verify_util.h"
 
 namespace embank::verify {
@@ -47,38 +48,7 @@ LeveeRun levee_with_margin(double margin, double l0, double motion_s) {
   solver::Simulation sim(built.scene, built.lattice);
   LeveeRun r;
   for (const solver::StageResult& st : sim.run_stages(nullptr)) r.steps += st.steps;
-  // The crest settlement of docs/results-format.md (postproc/residual.h, what `embank
-  // analyse` reports): minus the mean vertical displacement, relative to the base, of the
-  // surface particles with |x0| <= crest_width / 2 within one spacing of the highest.
-  const solver::ParticleSet& ps = sim.particles();
-  std::vector<Vec2d> x0(ps.size());
-  std::vector<std::int32_t> kind(ps.size());
-  std::vector<double> areas;
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    x0[i] = {ps.x0[i].x(), ps.x0[i].y()};
-    kind[i] = ps.is_soil(i) ? 0 : 1;
-    if (ps.is_soil(i)) areas.push_back(ps.volume[i]);
-  }
-  std::nth_element(areas.begin(), areas.begin() + static_cast<std::ptrdiff_t>(areas.size() / 2), areas.end());
-  const double spacing = std::sqrt(areas[areas.size() / 2]);
-  std::vector<std::size_t> crest;
-  double y_top = -std::numeric_limits<double>::infinity();
-  for (std::size_t i : postproc::surface_particles(x0, kind)) {
-    if (std::abs(x0[i][0]) > 0.5 * sec.crest_width + 1e-9) continue;
-    crest.push_back(i);
-    y_top = std::max(y_top, x0[i][1]);
-  }
-  solver::SnapshotFields f;
-  sim.snapshot_fields(f);  // displacements relative to the base wall
-  double uy = 0.0;
-  std::size_t n = 0;
-  for (std::size_t i : crest) {
-    if (x0[i][1] < y_top - spacing) continue;
-    uy += f.displacement[2 * i + 1];
-    ++n;
-  }
-  if (n == 0) throw RunError("lateral_margin: the levee has no crest particles");
-  r.settlement = -uy / static_cast<double>(n);
+  r.settlement = crest_settlement(sim, sec.crest_width);
   r.particles = sim.particles().size();
   r.wall_s = seconds_since(t0);
   return r;

@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <numbers>
 
@@ -15,6 +14,7 @@
 #include "embank/solver/simulation.h"
 #include "embank/solver/strength_reduction.h"
 #include "verify.h"
+#include "verify_levee.h"
 #include "verify_util.h"
 
 namespace embank::verify {
@@ -328,8 +328,6 @@ std::vector<Row> run_srm(bool quick) {
     m.friction_angle = 20.0;
     m.dilatancy_angle = 0.0;
     m.cutting = false;  // the reference is a continuum (FE) analysis
-    if (const char* x = std::getenv("XS")) m.network_share = std::atof(x);
-    if (const char* x = std::getenv("XRELAX")) m.flow_relaxation = std::atof(x);
     s.materials.push_back(m);
     s.geometry.source = GeometrySource::kSection;
     s.geometry.section.crest_width = crest;
@@ -441,18 +439,22 @@ std::vector<Row> run_collapse(bool quick) {
 
 
 // ---------------------------------------------------------------------------------------
-// plastic_slip: an infinite (laterally periodic) elastic block on a weak c-only layer
-// (phi = psi = 0, at least 4 re thick) on a rigid base, bonds never cut. The largest shear
-// stress is at the base, so the whole soil slides there as one rigid-plastic block with
-// yield acceleration N g = c / (rho H) (H the soil's height) on a flat base, or
-// c / (rho H) - g sin(beta) downslope when gravity is tilted by beta (an infinite slope).
-//  - pulse (flat): a rectangular base acceleration A g for T; Newmark's closed form
-//    D = V^2 / (2 g N) (1 - N / A), V = A g T. Also: the slip never falls back by more than
-//    2 % of its peak (no spring-back), and the soil's height changes by under 1 % of the
-//    layer's thickness.
-//  - record (beta with sin(beta) = 0.2): the project's synthetic record (seed 3, 0.4 g,
-//    8 s), against the rigid block of seismic/newmark.h (one-directional, the same
-//    samples) with ky = N; upslope yield is N + 0.4, never reached.
+// plastic_slip: an infinite (laterally periodic) elastic block (0.4 m, E = 200 MPa) on a
+// weak c-only layer (0.6 m, at least 4 re thick: c = 7.5 kPa, phi = psi = 0, E = 80 MPa,
+// nu = 0.45) on a rigid base, bonds never cut. The largest shear stress is at the base, so
+// the whole soil slides there as one rigid-plastic block with yield acceleration
+// N g = c / (rho H) (H = 1 m, the soil's height) on a flat base, or c / (rho H) - g sin(beta)
+// downslope when gravity is tilted by beta (an infinite slope). The base wall is of the
+// layer's material: a bonded interface as strong as the layer (a wall of an elastic
+// material would be an elastic bond to the base, whatever the slip).
+//  - pulse (flat): a rectangular base acceleration A g = 0.8 g for T = 0.25 s; Newmark's
+//    closed form D = V^2 / (2 g N) (1 - N / A), V = A g T. Also: the slip never falls back
+//    by more than 2 % of its peak (no spring-back), and the soil's height changes by under
+//    1 % of the layer's thickness.
+//  - record (sin(beta) = 0.2): the project's synthetic record (seed 3, 5 s), low-passed at
+//    8 Hz (the soil's first mode is near 30 Hz: the block is rigid for it) and scaled to
+//    0.4 g, against the rigid block of seismic/newmark.h (one-directional, the same
+//    samples) with ky = N - sin(beta); the upslope yield N + sin(beta) is never reached.
 struct SlipRun {
   double slip = 0.0, peak = 0.0, fall_back = 0.0, settlement = 0.0, wall = 0.0;
   std::size_t particles = 0;
@@ -466,17 +468,14 @@ SlipRun run_slip_scene(double l0, double sin_beta, const std::vector<std::pair<d
   Scene s;
   s.title = "plastic slip";
   s.lattice.l0 = l0;
-  const double xe = std::getenv("XE") ? std::atof(std::getenv("XE")) : 1.0;
-  MaterialSpec weak = material("weak", 8e7 * xe, 0.45, kSlipRho);
+  MaterialSpec weak = material("weak", 8e7, 0.45, kSlipRho);
   weak.model = "drucker_prager";
   weak.cohesion = kSlipC;
   weak.friction_angle = 0.0;
   weak.dilatancy_angle = 0.0;
   weak.cutting = false;
-  if (const char* x = std::getenv("XRELAX")) weak.flow_relaxation = std::atof(x);
-  if (const char* x = std::getenv("XCUT")) weak.cutting = std::atoi(x) != 0;
   s.materials.push_back(weak);
-  s.materials.push_back(material("block", 2e8 * xe, 0.3, kSlipRho));
+  s.materials.push_back(material("block", 2e8, 0.3, kSlipRho));
   const double dy = l0 * std::sqrt(3.0) / 2.0;
   const double width = 8.0 * l0;
   s.domain = {0.0, width, -5.0 * dy, kSlipHeight + 1.0, true};
@@ -516,12 +515,6 @@ SlipRun run_slip_scene(double l0, double sin_beta, const std::vector<std::pair<d
     r.fall_back = std::max(r.fall_back, r.peak - d);
   }
   r.steps += steps;
-  if (std::getenv("XPROFILE")) {
-    const auto& ps = sim.particles();
-    for (std::size_t i = 0; i < ps.size(); ++i)
-      if (ps.x0[i].x() < 0.6 * l0 && ps.x0[i].x() > -0.01)
-        std::fprintf(stderr, "PROF %.4f %.5f %.5f %d\n", ps.x0[i].y(), ps.x[i].x() - ps.x0[i].x(), ps.x[i].y() - ps.x0[i].y(), sim.plastic_state().yielding[i]);
-  }
   r.slip = -sim.monitor_displacement(0).x();
   r.settlement = -sim.monitor_displacement(0).y();
   r.particles = sim.particles().size();
@@ -558,7 +551,7 @@ std::vector<Row> run_plastic_slip(bool quick) {
   std::fprintf(stderr, "plastic_slip: N = %.4f g, pulse reference %.4f m; record ky = %.4f g, rigid block %.4f m\n",
                n_flat, d_ref, ky, d_rec);
   for (double l0 : spacings) {
-    const SlipRun p = std::getenv("XNOPULSE") ? SlipRun{} : run_slip_scene(l0, 0.0, pulse, t_pulse_end);
+    const SlipRun p = run_slip_scene(l0, 0.0, pulse, t_pulse_end);
     std::fprintf(stderr,
                  "plastic_slip pulse l0 = %.3g: slip %.4f m (peak %.4f, fell back %.2e), settlement %.2e m, %.1f s\n",
                  l0, p.slip, p.peak, p.fall_back, p.settlement, p.wall);
@@ -573,6 +566,72 @@ std::vector<Row> run_plastic_slip(bool quick) {
                  r.slip, r.peak, r.settlement, r.wall);
     rows.push_back(make_row("plastic_slip", "record: permanent slip vs the rigid block of embank newmark [m] (rel)",
                             l0, r.particles, r.steps, r.wall, r.slip, d_rec, 0.10));
+  }
+  return rows;
+}
+
+
+// ---------------------------------------------------------------------------------------
+// levee_failure: the standard levee with a weak fill (scenes/levee/levee_weak.toml: c = 2
+// kPa, phi = 25 deg, the 20 s synthetic motion at 0.8 g), every stage. No closed form: the
+// check is convergence of the crest settlement with l0 (under 10 % between the two finer
+// resolutions), the energy balance (within 2 % at every history sample) and no particle
+// leaving the domain (the run would stop with exit 1). Quick: the coarsest resolution with
+// 4 s of motion.
+class BalanceWatch final : public solver::Observer {
+ public:
+  void on_history(const Simulation& sim) override { worst = std::max(worst, sim.energy().balance_error()); }
+  double worst = 0.0;
+};
+
+std::vector<Row> run_levee_failure(bool quick) {
+  std::vector<Row> rows;
+  const std::vector<double> spacings = quick ? std::vector<double>{0.96225} : std::vector<double>{0.48113, 0.35, 0.25};
+  double previous = 0.0;
+  for (double l0 : spacings) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Scene s = load_scene(std::filesystem::path(EMBANK_SOURCE_DIR) / "scenes" / "levee" / "levee_weak.toml");
+    s.lattice.l0 = l0;
+    if (quick) {
+      s.geometry.base.motion.duration = 4.0;
+      for (StageSpec& st : s.stages)
+        if (st.type == StageType::kDynamic) st.duration = 4.0;
+    }
+    double settlement = 0.0, balance = 1.0, ux = 0.0;
+    std::size_t particles = 0, cut = 0;
+    std::int64_t steps = 0;
+    bool stayed = true;
+    try {
+      const geometry::BuiltScene built = geometry::build_scene(s);
+      Simulation sim(built.scene, built.lattice);
+      BalanceWatch watch;
+      for (const solver::StageResult& st : sim.run_stages(&watch)) steps += st.steps;
+      settlement = crest_settlement(sim, s.geometry.section.crest_width);
+      balance = watch.worst;
+      particles = sim.particles().size();
+      cut = sim.bonds_cut();
+      for (std::size_t k = 0; k < sim.monitors().size(); ++k)
+        ux = std::max(ux, std::abs(sim.monitor_displacement(k).x()));
+    } catch (const RunError& e) {
+      std::fprintf(stderr, "levee_failure l0 = %.3g: %s\n", l0, e.what());
+      stayed = false;
+    }
+    const double wall = seconds_since(t0);
+    std::fprintf(stderr,
+                 "levee_failure l0 = %.3g: crest settlement %.4f m, largest monitor |ux| %.3f m, %zu bonds cut, worst "
+                 "energy balance %.2e, %.0f s\n",
+                 l0, settlement, ux, cut, balance, wall);
+    if (!quick && l0 == spacings.back())
+      rows.push_back(make_row("levee_failure", "crest settlement vs the next coarser resolution [m] (rel)", l0,
+                              particles, steps, wall, settlement, previous, 0.10));
+    if (quick)
+      rows.push_back(make_row("levee_failure", "crest settlement, 4 s of motion [m] (rel)", l0, particles, steps, wall,
+                              settlement, settlement, 0.0));
+    rows.push_back(make_row("levee_failure", "worst energy balance error over the run (abs)", l0, particles, steps,
+                            wall, balance, 0.0, 0.02, true));
+    rows.push_back(make_row("levee_failure", "every particle stayed in the domain (1 = yes) (abs)", l0, particles,
+                            steps, wall, stayed ? 1.0 : 0.0, 1.0, 0.0, true));
+    previous = settlement;
   }
   return rows;
 }
@@ -593,6 +652,10 @@ std::vector<Case> plastic_cases() {
        "periodic elastic block on a c-only layer on a rigid base: permanent slip under a 0.8 g, 0.25 s pulse vs "
        "Newmark's closed form, no spring-back, no sinking; under a synthetic record on a slope vs the rigid block",
        run_plastic_slip},
+      {"levee_failure",
+       "the standard levee with a weak fill (c = 2 kPa, phi = 25 deg) under the synthetic motion at 0.8 g: crest "
+       "settlement converging with l0, energy balance, no particle lost",
+       run_levee_failure},
       {"seed_collapse", "the paper's self-weight collapse, 2 m x 4 m block: clumps, overlap, energy (validation.md 9)",
        run_seed_collapse},
   };

@@ -750,6 +750,25 @@ std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const Plas
     return takes_part(ps, plastic, i) && takes_part(ps, plastic, j) && (st.yielding[i] || st.yielding[j]) &&
            st.tensile[i] == 0 && st.tensile[j] == 0;
   };
+  // ... and the pair lies inside one bonded body: i and j have a bonded neighbour in
+  // common, so separate clumps that meet do not weld together (contact acts between them).
+  const auto share_a_neighbour = [&](std::size_t i, std::size_t j) {
+    auto p = offset_[i], q = offset_[j];
+    while (p < offset_[i + 1] && q < offset_[j + 1]) {
+      const Bond& a = bonds_[static_cast<std::size_t>(p)];
+      const Bond& b = bonds_[static_cast<std::size_t>(q)];
+      if (a.j < b.j) {
+        ++p;
+      } else if (b.j < a.j) {
+        ++q;
+      } else {
+        if ((a.a != 0.0 || a.b != 0.0) && (b.a != 0.0 || b.b != 0.0)) return true;
+        ++p;
+        ++q;
+      }
+    }
+    return false;
+  };
   const NeighborRows near = find_neighbors(ps.x, re_, periodic_);
   std::vector<std::int64_t> offset(n + 1, 0);
   std::vector<Bond> bonds;
@@ -774,7 +793,7 @@ std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const Plas
       }
       const auto j = static_cast<std::size_t>(jc);
       ++c;
-      if (!eligible(i, j)) continue;
+      if (!eligible(i, j) || !share_a_neighbour(i, j)) continue;
       const double rx = periodic_.wrap(ps.x[j].x() - ps.x[i].x()), ry = ps.x[j].y() - ps.x[i].y();
       const double len = std::hypot(rx, ry);
       if (len <= core_distance_) continue;
