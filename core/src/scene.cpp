@@ -271,8 +271,8 @@ const Section& scene_schema() {
           real("network_share", 0.01, between(0, true, 1, false), "-",
                "share s of the bond network's stiffness kept in the modes the particle strain "
                "does not see (drucker_prager; docs/formulation.md): small values let shear "
-               "bands form (0.01 gives Griffiths and Lane's factor of safety); 1 keeps the whole "
-               "network, which locks them and overestimates strength"),
+               "bands form; 1 keeps the whole network there, which locks them while the network "
+               "remembers its deformation (flow_relaxation = 0)"),
           real("flow_relaxation", 1.0, between(0, false, 1, false), "-",
                "share of its deformation that a bond of a pair in plastic flow forgets each step "
                "(drucker_prager; docs/formulation.md): 1 makes plastic flow permanent (no "

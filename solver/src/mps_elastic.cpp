@@ -740,7 +740,8 @@ bool MpsElasticOperator::takes_part(const ParticleSet& ps, const PlasticityHook&
   return ps.kind[i] == ParticleKind::kWall || has_model(plastic, i);
 }
 
-std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const PlasticityHook& plastic) {
+std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const PlasticityHook& plastic,
+                                               double min_distance) {
   const PlasticState& st = *plastic.state;
   const std::size_t n = ps.size();
   update_half_angles(ps);
@@ -749,25 +750,6 @@ std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const Plas
   const auto eligible = [&](std::size_t i, std::size_t j) {
     return takes_part(ps, plastic, i) && takes_part(ps, plastic, j) && (st.yielding[i] || st.yielding[j]) &&
            st.tensile[i] == 0 && st.tensile[j] == 0;
-  };
-  // ... and the pair lies inside one bonded body: i and j have a bonded neighbour in
-  // common, so separate clumps that meet do not weld together (contact acts between them).
-  const auto share_a_neighbour = [&](std::size_t i, std::size_t j) {
-    auto p = offset_[i], q = offset_[j];
-    while (p < offset_[i + 1] && q < offset_[j + 1]) {
-      const Bond& a = bonds_[static_cast<std::size_t>(p)];
-      const Bond& b = bonds_[static_cast<std::size_t>(q)];
-      if (a.j < b.j) {
-        ++p;
-      } else if (b.j < a.j) {
-        ++q;
-      } else {
-        if ((a.a != 0.0 || a.b != 0.0) && (b.a != 0.0 || b.b != 0.0)) return true;
-        ++p;
-        ++q;
-      }
-    }
-    return false;
   };
   const NeighborRows near = find_neighbors(ps.x, re_, periodic_);
   std::vector<std::int64_t> offset(n + 1, 0);
@@ -793,10 +775,10 @@ std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const Plas
       }
       const auto j = static_cast<std::size_t>(jc);
       ++c;
-      if (!eligible(i, j) || !share_a_neighbour(i, j)) continue;
+      if (!eligible(i, j)) continue;
       const double rx = periodic_.wrap(ps.x[j].x() - ps.x[i].x()), ry = ps.x[j].y() - ps.x[i].y();
       const double len = std::hypot(rx, ry);
-      if (len <= core_distance_) continue;
+      if (len <= std::max(core_distance_, min_distance)) continue;
       // r0 = R(theta_ij)^T r: the pair starts undeformed.
       Bond b;
       b.j = jc;

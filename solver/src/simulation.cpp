@@ -538,6 +538,33 @@ void Simulation::step(bool geostatic, bool record_energy) {
     times_.contact += lap(clock) - rebuild;
   }
 
+  // The plastic loss of this step's energy row: the return map's, before the relaxation.
+  const double plastic_n = record_energy ? plastic_dissipation() : 0.0;
+  // Phase: plastic flow, at x_n after the forces: bonds of pairs in flow forget the
+  // deformation whose forces have just acted (relaxed before the forces, a pair's
+  // deformation since the last step would be booked as released without ever having
+  // acted); those of pairs that moved apart beyond re end.
+  if (relaxing_) {
+    bool any = false;
+    for (std::size_t i = 0; i < ps_.size() && !any; ++i) any = plastic_.yielding[i] != 0;
+    if (any) {
+      const MpsElasticOperator::Relaxation r = op_->relax_flowing_bonds(ps_, hook_, relax_fraction_);
+      bool changed = r.cut > 0;
+      bonds_cut_ += r.cut;
+      // New neighbours of flowing particles are bonded once some flowing particle has moved
+      // by a tenth of l0 since the last time (a pair enters at re with zero weight).
+      double moved = 0.0;
+      for (std::size_t i = 0; i < ps_.size(); ++i)
+        if (plastic_.yielding[i]) moved = std::max(moved, (ps_.x[i] - x_bonded_[i]).squaredNorm());
+      if (moved > 0.01 * scene_.lattice.l0 * scene_.lattice.l0) {
+        changed = op_->bond_new_pairs(ps_, hook_, contact_ ? contact_->contact_distance() : 0.0) > 0 || changed;
+        x_bonded_ = ps_.x;
+      }
+      if (changed && contact_) contact_->invalidate();
+    }
+    times_.plasticity += lap(clock);
+  }
+
   // Phase: walls to n + 1.
   Vec2 ref_v_old = Vec2::Zero(), ref_v_new = Vec2::Zero();
   if (reference_wall_ >= 0) ref_v_old = walls_[static_cast<std::size_t>(reference_wall_)].velocity();
@@ -700,7 +727,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
     e.work_walls = 0.5 * (work_walls_prev + work_walls_);
     e.damping_loss = 0.5 * (loss_rayleigh_prev + loss_rayleigh_);
     e.local_damping_loss = 0.5 * (loss_local_prev + loss_local_);
-    e.plastic_loss = plastic_dissipation() - plastic_at_stage_;
+    e.plastic_loss = plastic_n - plastic_at_stage_;
     e.fracture_loss = loss_fracture_;
     if (contact_) {
       e.contact_energy = contact_->spring_energy();
@@ -714,29 +741,6 @@ void Simulation::step(bool geostatic, bool record_energy) {
   ++total_steps_;
   times_.update += lap(clock);
   if (bad >= 0) check_state(bad);
-
-  // Phase: plastic flow. Bonds of pairs in flow forget the flow's deformation; those of
-  // pairs that moved apart beyond re are cut.
-  if (relaxing_) {
-    bool any = false;
-    for (std::size_t i = 0; i < ps_.size() && !any; ++i) any = plastic_.yielding[i] != 0;
-    if (any) {
-      const MpsElasticOperator::Relaxation r = op_->relax_flowing_bonds(ps_, hook_, relax_fraction_);
-      bool changed = r.cut > 0;
-      bonds_cut_ += r.cut;
-      // New neighbours of flowing particles are bonded once some flowing particle has moved
-      // by a tenth of l0 since the last time (a pair enters at re with zero weight).
-      double moved = 0.0;
-      for (std::size_t i = 0; i < ps_.size(); ++i)
-        if (plastic_.yielding[i]) moved = std::max(moved, (ps_.x[i] - x_bonded_[i]).squaredNorm());
-      if (moved > 0.01 * scene_.lattice.l0 * scene_.lattice.l0) {
-        changed = op_->bond_new_pairs(ps_, hook_) > 0 || changed;
-        x_bonded_ = ps_.x;
-      }
-      if (changed && contact_) contact_->invalidate();
-    }
-    times_.plasticity += lap(clock);
-  }
 
   // Phase: fracture. Particles whose return went to the apex cut their stretched bonds;
   // the bonds' strain energy is booked as dissipated.

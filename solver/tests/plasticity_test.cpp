@@ -287,8 +287,8 @@ TEST(Plasticity, RelaxingFlowingBondsKeepsTheStressAndReleasesEnergy) {
 
 // New pairs of flowing particles are bonded undeformed: the energy and the stresses do
 // not change (the forces do: the new pair carries the two particle stresses between its
-// ends), the bond list stays mirrored, and pairs cut in tension, inside the bonded core or
-// without a bonded neighbour in common are not bonded.
+// ends), the bond list stays mirrored, and pairs cut in tension or inside the bonded core
+// are not bonded.
 TEST(Plasticity, BondingNewPairsChangesNoEnergyOrForce) {
   Block b = make_block(LatticeType::kHexagonal, 14, 12);
   const double e = 3.0, nu = 0.3;
@@ -332,33 +332,6 @@ TEST(Plasticity, BondingNewPairsChangesNoEnergyOrForce) {
       EXPECT_NE(j, b.center);
       EXPECT_GT((b.ps.x[j] - b.ps.x[i]).norm(), core);
     }
-}
-
-// Two bodies that were never bonded (built 20 l0 apart) and are pushed to within re of each
-// other, both in plastic flow, stay apart: a new pair needs a bonded neighbour in common,
-// so separate clumps meet through contact, not welded.
-TEST(Plasticity, SeparateBodiesAreNotBondedTogether) {
-  Block b = make_block(LatticeType::kHexagonal, 6, 6);
-  const std::size_t half = b.ps.size();
-  for (std::size_t i = 0; i < half; ++i)
-    b.ps.add(b.ps.x0[i] + Vec2(20.0, 0.0), ParticleKind::kSoil, 0, 1, -1, b.ps.volume[i], b.ps.mass[i],
-             b.ps.inertia[i]);
-  MpsElasticOperator op(b.ps, {ElasticConstants::from_young(3.0, 0.3, 0.01)}, b.re, b.n0, PeriodicX{},
-                        OperatorForm::kCorrected, NumberDensity::kParticle);
-  for (std::size_t i = half; i < b.ps.size(); ++i) b.ps.x[i] = b.ps.x0[i] - Vec2(20.0 - 6.5, 0.0);
-  PlasticState st;
-  st.resize(b.ps.size());
-  for (auto& y : st.yielding) y = 1;
-  const auto model = make_material_model(never_yields(3.0, 0.3));
-  const PlasticityHook hook{{model.get()}, &st};
-  op.bond_new_pairs(b.ps, hook);
-  for (std::size_t i = 0; i < half; ++i)
-    for (auto q = op.offset()[i]; q < op.offset()[i + 1]; ++q)
-      EXPECT_LT(static_cast<std::size_t>(op.bonds()[static_cast<std::size_t>(q)].j), half) << i;
-  double gap = 1e300;
-  for (std::size_t i = 0; i < half; ++i)
-    for (std::size_t j = half; j < b.ps.size(); ++j) gap = std::min(gap, (b.ps.x[j] - b.ps.x[i]).norm());
-  EXPECT_LT(gap, b.re);  // they are within reach
 }
 
 // A uniform plastic strain equal to the applied affine strain leaves interior particles

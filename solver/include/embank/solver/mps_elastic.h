@@ -172,10 +172,12 @@ class MpsElasticOperator {
                                  const std::vector<double>& fraction);
   /// Bonds the pairs closer than re that have none, where both ends take part (plastic or
   /// wall particles), one of them is in plastic flow, neither failed in tension (a pair cut
-  /// in tension stays cut), and the pair is outside the bonded core; a new pair starts
-  /// undeformed (r0 = R(theta_ij)^T r), so the energy does not change. Returns the number
-  /// of pairs bonded. Call between steps.
-  std::size_t bond_new_pairs(const ParticleSet& ps, const PlasticityHook& plastic);
+  /// in tension stays cut), and the pair is outside the bonded core and at least
+  /// min_distance long (the contact distance: a pair
+  /// in contact keeps its contact, whose spring energy a bond would drop). A new pair
+  /// starts undeformed (r0 = R(theta_ij)^T r), so the energy does not change. Returns the
+  /// number of pairs bonded. Call between steps.
+  std::size_t bond_new_pairs(const ParticleSet& ps, const PlasticityHook& plastic, double min_distance = 0.0);
   /// K_i of each particle (xx, yy, xy): the identity until its bonds relax.
   const std::vector<double>& correction() const { return correction_; }
   /// Whether bond q (an index into bonds()) is still active.
