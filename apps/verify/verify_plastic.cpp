@@ -474,6 +474,7 @@ SlipRun run_slip_scene(double l0, double sin_beta, const std::vector<std::pair<d
   weak.friction_angle = 0.0;
   weak.dilatancy_angle = 0.0;
   weak.cutting = false;
+  weak.flow_relaxation = 1.0;
   s.materials.push_back(weak);
   s.materials.push_back(material("block", 2e8, 0.3, kSlipRho));
   const double dy = l0 * std::sqrt(3.0) / 2.0;

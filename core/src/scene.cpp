@@ -273,10 +273,11 @@ const Section& scene_schema() {
                "does not see (drucker_prager; docs/formulation.md): small values let shear "
                "bands form; 1 keeps the whole network there, which locks them while the network "
                "remembers its deformation (flow_relaxation = 0)"),
-          real("flow_relaxation", 1.0, between(0, false, 1, false), "-",
+          real("flow_relaxation", 0.0, between(0, false, 1, false), "-",
                "share of its deformation that a bond of a pair in plastic flow forgets each step "
-               "(drucker_prager; docs/formulation.md): 1 makes plastic flow permanent (no "
-               "elastic memory in the network); 0 is the fixed bond network, which springs back"),
+               "(drucker_prager; docs/formulation.md, \"Plastic flow\"): 1 makes plastic flow "
+               "permanent (no elastic memory in the network, new neighbours bonded); 0, the "
+               "default, is the fixed bond network, which springs back at large slip"),
       },
       .discriminator = "model",
       .variants = {

@@ -76,11 +76,8 @@ class DruckerPragerModel final : public MaterialModel {
         const double pm = (pxx + pyy + pzz) / 3.0;
         const double dev2 = (pxx - pm) * (pxx - pm) + (pyy - pm) * (pyy - pm) + (pzz - pm) * (pzz - pm) + 2 * pxy * pxy;
         st.equivalent[i] += std::sqrt(2.0 / 3.0 * dev2);
-        // The drop of the stored energy V psi at the return, exactly: V (sigma_trial + sigma)/2
-        // : d eps^p (sigma_trial - sigma = C d eps^p), not the first-order V sigma : d eps^p.
-        const double mxx = 0.5 * (trial.xx + r.stress.xx), myy = 0.5 * (trial.yy + r.stress.yy),
-                     mxy = 0.5 * (trial.xy + r.stress.xy), mzz = 0.5 * (trial.zz + r.stress.zz);
-        st.dissipation[i] += b.volume[i] * (mxx * pxx + myy * pyy + 2 * mxy * pxy + mzz * pzz);
+        st.dissipation[i] += b.volume[i] * (r.stress.xx * pxx + r.stress.yy * pyy + 2 * r.stress.xy * pxy +
+                                            r.stress.zz * pzz);
       }
       // Plastic stress C : eps^p, back to the current frame: R sigma^p R^T.
       const double trp = ep[0] + ep[1] + ep[3];

@@ -66,13 +66,11 @@ Scene hard_scene(const Hard& h) {
   e.y_min = 0.0;
   e.y_max = 3.0;
   s.bodies.push_back(e);
-  // The base reaches 2 m beyond the foundation's free sides: grains that flow off a free
-  // side's corner over a long record land on it instead of falling out of the domain.
   WallSpec w;
   w.name = "base";
   w.material = "foundation";
-  w.x_min = -9.0;
-  w.x_max = 9.0;
+  w.x_min = -7.0;
+  w.x_max = 7.0;
   w.y_min = -3.0 - 4.0 * h.l0;
   w.y_max = -3.0;
   w.motion.type = MotionType::kSynthetic;
@@ -113,12 +111,7 @@ double run_hard(Simulation& sim) {
   double dyn_error = 0.0;
   for (const auto& st : sim.scene().stages) {
     sim.run_stage(st, nullptr);
-    if (st.type == StageType::kDynamic) {
-      dyn_error = sim.energy().balance_error();
-      const auto& e = sim.energy();
-      std::printf("XE work %.6g (g %.6g w %.6g) held: ke %.6g strain %.6g contact %.6g init %.6g damp %.6g local %.6g plastic %.6g fracture %.6g closs %.6g\n",
-                  e.work_gravity + e.work_walls, e.work_gravity, e.work_walls, e.kinetic, e.strain, e.contact_energy, e.initial, e.damping_loss, e.local_damping_loss, e.plastic_loss, e.fracture_loss, e.contact_loss);
-    }
+    if (st.type == StageType::kDynamic) dyn_error = sim.energy().balance_error();
   }
   for (std::size_t i = 0; i < sim.particles().size(); ++i) {
     EXPECT_TRUE(std::isfinite(sim.particles().x[i].x()) && std::isfinite(sim.particles().x[i].y()));

@@ -34,7 +34,7 @@ struct MaterialSpec {
   YieldFit fit = YieldFit::kPlaneStrain;
   bool cutting = true;                   ///< bonds are cut on tensile failure (apex return) and separation in flow
   double network_share = 0.01;           ///< s: bond network stiffness kept in non-affine modes
-  double flow_relaxation = 1.0;          ///< share of a flowing pair's deformation its bond forgets per step
+  double flow_relaxation = 0.0;          ///< share of a flowing pair's deformation its bond forgets per step
 };
 
 /// DEM contact between particles that are not bonded (never were, or cut). Active only

@@ -23,8 +23,8 @@ namespace embank::solver {
 struct PlasticState {
   std::vector<double> plastic_strain;  ///< 4 per particle: xx, yy, xy (tensor), zz
   std::vector<double> equivalent;      ///< accumulated sqrt(2/3 de:de) of the deviatoric increments
-  /// accumulated energy dissipated [J/m]: V (sigma_trial + sigma)/2 : d eps^p at each return
-  /// (the drop of the stored energy) and what the relaxing bond network released
+  /// accumulated energy dissipated [J/m]: V sigma : d eps^p at each return, and what the
+  /// relaxing bond network released
   std::vector<double> dissipation;
   std::vector<std::uint8_t> tensile;   ///< 1 when the last return went to the apex
   std::vector<std::uint8_t> yielding;  ///< 1 when the last update was plastic (in flow)
