@@ -1,4 +1,4 @@
-// The hard seismic cases of issue 6 through the public Simulation API (so they run the
+// The hard seismic cases through the public Simulation API (so they run the
 // solver's current numerics): a 1.0 g record, a foundation 100 times stiffer than the fill,
 // nu = 0.45, a 60 s record, and a weak loose fill that fails; a small embankment of rectangles at l0 =
 // 0.5 m through geostatic, dynamic and settle stages: no NaN, energy balance of the
@@ -32,7 +32,7 @@ MaterialSpec make_material(const std::string& name, const std::string& model, do
 using testing::stage;
 
 
-// ---- Hard cases (issue 6): a small embankment of rectangles on a foundation, coarse -------
+// ---- Hard cases: a small embankment of rectangles on a foundation, coarse -------
 
 struct Hard {
   std::string foundation_model = "drucker_prager";

@@ -1,4 +1,4 @@
-// Lateral sides on soil particles (issue 6, docs/boundaries.md): roller, dashpot and
+// Lateral sides on soil particles (docs/boundaries.md): roller, dashpot and
 // free_field. Rectangles scenes set geometry.left/right in code.
 #include <algorithm>
 #include <cmath>

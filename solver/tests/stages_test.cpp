@@ -1,4 +1,4 @@
-// Stages (issue 6): settle ends when the motion dies out, monitor displacements are
+// Stages: settle ends when the motion dies out, monitor displacements are
 // relative to the moving base, record/synthetic motions drive walls, detached bodies have
 // no bonds to the others. The hard seismic cases are in seismic_hard_test.cpp.
 #include <cmath>

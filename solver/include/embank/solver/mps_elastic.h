@@ -74,9 +74,12 @@ struct Bond {
 /// i's share of the bond network's energy and s_i its material's network share: the
 /// particle stress C : (eps_i - eps^p_i) carries every mode the particle strain sees, and
 /// the network only the rest, scaled by s (s = 1: the network everywhere, with the plastic
-/// stress divergence subtracted). The operator adds the divergence of
-/// Q_i = C : eps^p_i + (s_i - 1) C : eps_i, F_i -= V sum_j w/|r0| (d/n0 Q_i + d/n0 Q_j) e_ij,
-/// the gradient of -sum_i V eps_i : Q_i for frozen Q (docs/formulation.md).
+/// stress divergence subtracted). The particle stress reads the corrected strain
+/// eps~_i = d/n0 sym(A_i K_i) (K_i the moment correction, the identity until the particle's
+/// bonds relax), the network's share the plain eps_i = d/n0 sym(A_i). The operator adds the
+/// divergence of M_i = (C : eps^p_i - C : eps~_i) K_i + s_i C : eps_i (not symmetric),
+/// F_i -= V sum_j w/|r0| [S e + (I - e e) S^T u / |r|], S = d/n0 (M_i + M_j), the gradient
+/// of the energy for frozen M (docs/formulation.md).
 /// A network share below 1 leaves bonded pairs free to collapse onto each other in large
 /// flow, so the plastic branch adds a repulsive core to bonded pairs closer than
 /// d_core = kCoreDistance l0: U = 1/2 k_core (d_core - |r|)^2, k_core = kCoreStiffness E
