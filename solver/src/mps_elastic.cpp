@@ -53,6 +53,16 @@ inline double rotation_rate(const double* a, const double* b) {
   return 2.0 * (b[2] * (a[1] - a[0]) + (b[0] - b[1]) * a[2]);
 }
 
+/// eps^p (reference frame, 4 components) += R^T (after - before) R, R = R(theta): the
+/// plastic strain takes over a change of the particle strain, so the stress stays.
+inline void shift_plastic_strain(double theta, const double* before, const double* after, double* ep) {
+  const double dxx = after[0] - before[0], dyy = after[1] - before[1], dxy = after[2] - before[2];
+  const double c = std::cos(theta), s = std::sin(theta);
+  ep[0] += c * c * dxx + 2 * c * s * dxy + s * s * dyy;
+  ep[1] += s * s * dxx - 2 * c * s * dxy + c * c * dyy;
+  ep[2] += (c * c - s * s) * dxy + c * s * (dyy - dxx);
+}
+
 }  // namespace
 
 double deterministic_sum(const std::vector<double>& values) {
@@ -187,18 +197,12 @@ std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
     std::vector<double> after;
     particle_strain(ps, after, true);
     for (std::size_t i = 0; i < ps.size(); ++i) {
-      const double dxx = after[3 * i] - before[3 * i], dyy = after[3 * i + 1] - before[3 * i + 1],
-                   dxy = after[3 * i + 2] - before[3 * i + 2];
-      if (dxx == 0.0 && dyy == 0.0 && dxy == 0.0) continue;
+      const double* b0 = &before[3 * i];
+      const double* b1 = &after[3 * i];
+      if (b1[0] == b0[0] && b1[1] == b0[1] && b1[2] == b0[2]) continue;
       // Only plastic materials carry eps^p (an elastic neighbour's strain just changes).
-      const auto m = static_cast<std::size_t>(material_[i]);
-      if (m >= plastic->models.size() || plastic->models[m] == nullptr) continue;
-      // eps^p (reference frame) += R^T (eps_after - eps_before) R.
-      const double c = std::cos(ps.theta[i]), s = std::sin(ps.theta[i]);
-      double* d = &plastic->state->plastic_strain[4 * i];
-      d[0] += c * c * dxx + 2 * c * s * dxy + s * s * dyy;
-      d[1] += s * s * dxx - 2 * c * s * dxy + c * c * dyy;
-      d[2] += (c * c - s * s) * dxy + c * s * (dyy - dxx);
+      if (!has_model(*plastic, i)) continue;
+      shift_plastic_strain(ps.theta[i], b0, b1, &plastic->state->plastic_strain[4 * i]);
     }
   }
   return cut;
@@ -624,8 +628,7 @@ MpsElasticOperator::Relaxation MpsElasticOperator::relax_flowing_bonds(const Par
   PlasticState& st = *plastic.state;
   const std::size_t n = ps.size();
   update_half_angles(ps);
-  std::vector<std::uint8_t>& part = part_;
-  part.assign(n, 0);
+  std::vector<std::uint8_t> part(n, 0);
   for (std::size_t i = 0; i < n; ++i) part[i] = takes_part(ps, plastic, i) ? 1 : 0;
   // A pair relaxes when both ends take part and one of them is in plastic flow; the
   // predicate is symmetric, so each end updates its own directed bond and both stay exact
@@ -651,19 +654,17 @@ MpsElasticOperator::Relaxation MpsElasticOperator::relax_flowing_bonds(const Par
   for (std::size_t i = 0; i < n; ++i)
     if (touched[i]) list.push_back(i);
   const auto nl = static_cast<std::int64_t>(list.size());
-  std::vector<double> before(list.size(), 0.0);
+  std::vector<double> before(list.size(), 0.0), strain_before(3 * list.size(), 0.0);
   std::vector<std::int64_t> rebased(list.size(), 0), cut(list.size(), 0);
 #pragma omp parallel if (nl >= kParallelMin)
   {
-    // Energy before.
+    // Energy and corrected strain before.
 #pragma omp for schedule(static)
-    for (std::int64_t k = 0; k < nl; ++k) before[k] = energy_of(ps, list[k], &st, nullptr);
+    for (std::int64_t k = 0; k < nl; ++k) before[k] = energy_of(ps, list[k], &st, &strain_before[3 * k]);
 #pragma omp for schedule(static)
     for (std::int64_t kk = 0; kk < nl; ++kk) {
       const std::size_t i = list[kk];
       std::int64_t nr = 0, nc = 0;
-      double strain0[3] = {0.0, 0.0, 0.0};
-      energy_of(ps, i, nullptr, strain0);
       bool all_full = true;
       double bxx = 0.0, byy = 0.0, bxy = 0.0;
       for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
@@ -707,14 +708,9 @@ MpsElasticOperator::Relaxation MpsElasticOperator::relax_flowing_bonds(const Par
       if (all_full) moment_correction(plastic_dn_ * bxx, plastic_dn_ * byy, plastic_dn_ * bxy, &correction_[3 * i]);
       // Keep the stress: eps^p (reference frame) += R^T (eps~_after - eps~_before) R.
       if (has_model(plastic, i)) {
-        double strain1[3];
-        energy_of(ps, i, nullptr, strain1);
-        const double dxx = strain1[0] - strain0[0], dyy = strain1[1] - strain0[1], dxy = strain1[2] - strain0[2];
-        const double cs = std::cos(ps.theta[i]), sn1 = std::sin(ps.theta[i]);
-        double* d = &st.plastic_strain[4 * i];
-        d[0] += cs * cs * dxx + 2 * cs * sn1 * dxy + sn1 * sn1 * dyy;
-        d[1] += sn1 * sn1 * dxx - 2 * cs * sn1 * dxy + cs * cs * dyy;
-        d[2] += (cs * cs - sn1 * sn1) * dxy + cs * sn1 * (dyy - dxx);
+        double strain_after[3];
+        energy_of(ps, i, nullptr, strain_after);
+        shift_plastic_strain(ps.theta[i], &strain_before[3 * kk], strain_after, &st.plastic_strain[4 * i]);
       }
     }
     // The released energy (the share of the particle energy that the relaxed references

@@ -222,7 +222,6 @@ class MpsElasticOperator {
   std::vector<std::int32_t> cut_count_;
   /// K_i, the moment correction of the plastic branch's strain, 3 per particle (xx, yy, xy).
   std::vector<double> correction_;
-  std::vector<std::uint8_t> part_;  ///< scratch of relax_flowing_bonds
   double form_k_ = 1.0;             ///< k of the operator form
   std::vector<double> lambda_vol_;    ///< lambda' per particle
   std::vector<double> lambda_;        ///< lambda per particle (stress output)
