@@ -104,4 +104,25 @@ BaseMotionInfo resolve_motion(MotionSpec& m, const std::string& scene_source, co
   return info;
 }
 
+std::string motion_key(const Scene& scene, std::size_t k) {
+  const bool section_base =
+      scene.geometry.source != GeometrySource::kRectangles && scene.walls.at(k).name == "base";
+  return section_base ? "geometry.base.motion" : "walls[" + std::to_string(k) + "].motion";
+}
+
+std::vector<ResolvedMotion> resolve_motions(Scene& scene) {
+  std::vector<ResolvedMotion> out;
+  for (std::size_t k = 0; k < scene.walls.size(); ++k) {
+    MotionSpec& m = scene.walls[k].motion;
+    if (!needs_resolution(m) || !m.table.empty()) continue;
+    ResolvedMotion r;
+    r.wall = k;
+    r.name = scene.walls[k].name;
+    r.key = motion_key(scene, k);
+    r.info = resolve_motion(m, scene.source.string(), r.key);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 }  // namespace embank::seismic

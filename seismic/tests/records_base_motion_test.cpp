@@ -110,5 +110,53 @@ TEST(BaseMotion, BadProcessingStepNamesTheKey) {
   }
 }
 
+
+// The scene's motions in one call: every record and synthetic wall motion, under its scene
+// key (a section's base is geometry.base.motion, rectangles walls walls[k].motion); other
+// motions and motions already resolved are left alone.
+TEST(BaseMotion, ResolveMotionsFillsEachWallOnceUnderItsSceneKey) {
+  Scene s;
+  s.source = "scene.toml";
+  WallSpec fixed;
+  fixed.name = "left";
+  WallSpec base;
+  base.name = "base";
+  base.motion.type = MotionType::kSynthetic;
+  base.motion.pga_g = 0.2;
+  base.motion.duration = 2.0;
+  base.motion.seed = 3;
+  s.walls = {fixed, base};
+  EXPECT_EQ(motion_key(s, 0), "walls[0].motion");
+  EXPECT_EQ(motion_key(s, 1), "walls[1].motion");
+  s.geometry.source = GeometrySource::kSection;
+  EXPECT_EQ(motion_key(s, 0), "walls[0].motion");
+  EXPECT_EQ(motion_key(s, 1), "geometry.base.motion");
+
+  const std::vector<ResolvedMotion> r = resolve_motions(s);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].wall, 1u);
+  EXPECT_EQ(r[0].name, "base");
+  EXPECT_EQ(r[0].key, "geometry.base.motion");
+  EXPECT_NEAR(r[0].info.pga_mps2, 0.2 * kStandardGravity, 1e-9);
+  EXPECT_TRUE(s.walls[0].motion.table.empty());
+  MotionSpec alone = base.motion;
+  resolve_motion(alone, "scene.toml", "geometry.base.motion");
+  EXPECT_EQ(s.walls[1].motion.table, alone.table);
+  EXPECT_TRUE(resolve_motions(s).empty());  // already resolved: nothing read again
+  EXPECT_EQ(s.walls[1].motion.table, alone.table);
+}
+
+// A record that cannot be read is an input error naming the motion's scene key.
+TEST(BaseMotion, ResolveMotionsNamesTheWallOfAnUnreadableRecord) {
+  Scene s;
+  s.source = "scene.toml";
+  WallSpec w;
+  w.name = "shaker";
+  w.motion.type = MotionType::kRecord;
+  w.motion.file = "/nonexistent/record.AT2";
+  s.walls = {w};
+  EXPECT_THROW(resolve_motions(s), InputError);
+}
+
 }  // namespace
 }  // namespace embank::seismic

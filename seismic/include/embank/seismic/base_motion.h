@@ -1,8 +1,9 @@
 #pragma once
 // Scene motions built from records: the `record` and `synthetic` motion types of the scene
 // (core/scene.h MotionSpec) turned into the acceleration rows the solver's wall driver
-// interpolates. Implemented in seismic/src/base_motion.cpp; the solver calls it when it
-// builds its walls, `embank run` also to report the motion in summary.json.
+// interpolates. Implemented in seismic/src/base_motion.cpp. The solver reads no files:
+// whoever builds a solver::Simulation calls resolve_motions on the scene it runs first
+// (`embank run` also reports the figures in summary.json).
 
 #include <string>
 #include <vector>
@@ -40,5 +41,24 @@ BaseMotionInfo resolve_motion(MotionSpec& m, const std::string& scene_source, co
 inline bool needs_resolution(const MotionSpec& m) {
   return m.type == MotionType::kRecord || m.type == MotionType::kSynthetic;
 }
+
+/// The key path of wall k's motion in the scene file, for messages: "walls[k].motion", or
+/// "geometry.base.motion" for the base wall that a section or file geometry adds.
+std::string motion_key(const Scene& scene, std::size_t k);
+
+/// A wall motion that resolve_motions filled in.
+struct ResolvedMotion {
+  std::size_t wall = 0;  ///< index into scene.walls
+  std::string name;      ///< the wall's name
+  std::string key;       ///< motion_key of the wall
+  BaseMotionInfo info;
+};
+
+/// Resolves every record and synthetic wall motion of `scene` in place (resolve_motion,
+/// under motion_key), in wall order, and returns what it resolved. `scene` is the scene
+/// the solver runs: for a section or file geometry the one geometry::build_scene returns,
+/// which holds the base wall. Motions whose rows are already filled are left alone, so a
+/// second call reads nothing. Throws what resolve_motion throws.
+std::vector<ResolvedMotion> resolve_motions(Scene& scene);
 
 }  // namespace embank::seismic
