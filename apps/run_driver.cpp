@@ -168,19 +168,16 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   // The geometry module turns the scene's rectangles or section into particles (and adds a
   // section's walls and named monitors to the scene the solver runs).
   geometry::BuiltScene built = geometry::build_scene(scene);
-  // Record and synthetic motions: read, processed and checked here (the solver would do
-  // it too) so that the summary can say what drives the walls.
+  // Record and synthetic motions: read, processed and checked before the solver is built
+  // (it reads no files); the summary says what drives the walls.
   nlohmann::json motions = nlohmann::json::object();
-  for (std::size_t k = 0; k < built.scene.walls.size(); ++k) {
-    WallSpec& w = built.scene.walls[k];
-    if (!seismic::needs_resolution(w.motion)) continue;
-    const bool section_base = scene.geometry.source != GeometrySource::kRectangles && w.name == "base";
-    const auto info = seismic::resolve_motion(
-        w.motion, scene.source.string(), section_base ? "geometry.base.motion" : "walls[" + std::to_string(k) + "].motion");
-    motions[w.name] = {{"description", info.description},
+  for (const seismic::ResolvedMotion& r : seismic::resolve_motions(built.scene)) {
+    const MotionSpec& m = built.scene.walls[r.wall].motion;
+    const seismic::BaseMotionInfo& info = r.info;
+    motions[r.name] = {{"description", info.description},
                        {"dt_s", info.dt_s},
                        {"duration_s", info.duration_s},
-                       {"t0_s", w.motion.t0},
+                       {"t0_s", m.t0},
                        {"pga_g", info.pga_mps2 / 9.80665},
                        {"pgv_cms", 100.0 * info.pgv_mps},
                        {"pgd_cm", 100.0 * info.pgd_m},
@@ -188,7 +185,7 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
                        {"final_displacement_cm", 100.0 * info.final_displacement_m},
                        {"processing", info.processing}};
     std::fprintf(stderr, "  wall %s: %s, %.4g s, PGA %.3g g, PGV %.3g cm/s, final velocity %.3g cm/s\n",
-                 w.name.c_str(), info.description.c_str(), info.duration_s, info.pga_mps2 / 9.80665,
+                 r.name.c_str(), info.description.c_str(), info.duration_s, info.pga_mps2 / 9.80665,
                  100.0 * info.pgv_mps, 100.0 * info.final_velocity_mps);
   }
   solver::Simulation sim(built.scene, built.lattice);

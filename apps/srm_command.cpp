@@ -8,6 +8,7 @@
 #include "embank/core/version.h"
 #include "embank/geometry/build.h"
 #include "embank/postproc/results_writer.h"
+#include "embank/seismic/base_motion.h"
 #include "embank/solver/strength_reduction.h"
 
 namespace embank::app {
@@ -15,7 +16,8 @@ namespace embank::app {
 nlohmann::json run_srm(const SrmOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   const Scene input = load_scene(opt.scene);
-  const geometry::BuiltScene built = geometry::build_scene(input);
+  geometry::BuiltScene built = geometry::build_scene(input);
+  seismic::resolve_motions(built.scene);  // the solver reads no files
   solver::StrengthReductionOptions so;
   so.srf_low = opt.srf_low;
   so.srf_high = opt.srf_high;

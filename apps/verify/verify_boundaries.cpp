@@ -9,6 +9,7 @@
 #include "embank/core/error.h"
 #include "embank/geometry/build.h"
 #include "embank/postproc/residual.h"
+#include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
 #include "verify.h"
 #include "verify_levee.h"
@@ -44,7 +45,8 @@ LeveeRun levee_with_margin(double margin, double l0, double motion_s) {
     if (st.type == StageType::kDynamic) st.duration = motion_s;
     if (st.type == StageType::kSettle) st.duration = 2.0;
   }
-  const geometry::BuiltScene built = geometry::build_scene(s);
+  geometry::BuiltScene built = geometry::build_scene(s);
+  seismic::resolve_motions(built.scene);
   solver::Simulation sim(built.scene, built.lattice);
   LeveeRun r;
   for (const solver::StageResult& st : sim.run_stages(nullptr)) r.steps += st.steps;

@@ -8,6 +8,7 @@
 
 #include "embank/geometry/lattice.h"
 #include "embank/geometry/particle_lattice.h"
+#include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
 #include "verify.h"
 #include "verify_column.h"
@@ -57,6 +58,7 @@ RecordColumn run_record_column(int rows, double h, double record_s, double decay
   dyn.duration = record_s + decay_s;
   s.stages = {dyn};
   const auto t0 = std::chrono::steady_clock::now();
+  seismic::resolve_motions(s);
   Simulation sim(s);
   // Every step's surface and reference accelerations, through the observer of the stage.
   struct Sampler : solver::Observer {

@@ -15,6 +15,7 @@
 
 #include "embank/core/error.h"
 #include "embank/geometry/build.h"
+#include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
 #include "fit_util.h"
 
@@ -99,6 +100,8 @@ class Evaluator {
       for (auto& w : s.walls) scale_motion(w.motion, p.runs[r].motion_scale);
       scale_motion(s.geometry.base.motion, p.runs[r].motion_scale);
       Prepared prep{geometry::build_scene(s), {}};
+      // Record and synthetic motions once per run, not per simulation: the solver reads no files.
+      seismic::resolve_motions(prep.built.scene);
       for (std::size_t i = 0; i < p.observations.size(); ++i) {
         if (p.observations[i].run != r) continue;
         prep.observations.push_back(i);

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "embank/core/error.h"
+#include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
 
 namespace embank::geometry {
@@ -219,9 +220,10 @@ TEST(BuildScene, SoilParticleSidesAddNoWalls) {
   EXPECT_GT(rows.size(), 4u);
   for (const SideBoundary type : {SideBoundary::kRoller, SideBoundary::kDashpot, SideBoundary::kFreeField}) {
     scene.geometry.left.type = scene.geometry.right.type = type;
-    const BuiltScene b = build_scene(scene);
+    BuiltScene b = build_scene(scene);
     EXPECT_EQ(b.lattice.size(), free.lattice.size());
     EXPECT_EQ(b.scene.walls.size(), free.scene.walls.size());
+    seismic::resolve_motions(b.scene);
     solver::Simulation sim(b.scene, b.lattice);
     if (type == SideBoundary::kFreeField) {
       EXPECT_EQ(sim.side_particle_count(), 0u);
@@ -387,7 +389,8 @@ TEST(SolverRuns, ExampleScenesStepInTheSolver) {
     Scene scene = load_scene(scenes() / name / (std::string(name) + ".toml"));
     scene.lattice.l0 *= 2.0;  // coarser, for time (still thick enough zones)
     scene.geostatic.enabled = false;
-    const BuiltScene b = build_scene(scene);
+    BuiltScene b = build_scene(scene);
+    seismic::resolve_motions(b.scene);
     solver::Simulation sim(b.scene, b.lattice);
     EXPECT_EQ(sim.particles().size(), b.lattice.size());
     ASSERT_EQ(sim.monitors().size(), b.report.monitors.size());

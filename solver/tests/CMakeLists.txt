@@ -1,5 +1,5 @@
-embank_add_test(solver_tests SOURCES operator_test.cpp neighbors_test.cpp simulation_test.cpp drucker_prager_test.cpp plasticity_test.cpp stages_test.cpp LIBS embank_solver LABELS unit)
-# The hard seismic cases (issue 6): whole runs at a coarse resolution.
-embank_add_test(solver_hard_tests SOURCES seismic_hard_test.cpp LIBS embank_solver LABELS slow)
+embank_add_test(solver_tests SOURCES operator_test.cpp neighbors_test.cpp simulation_test.cpp drucker_prager_test.cpp plasticity_test.cpp stages_test.cpp LIBS embank_solver embank_seismic LABELS unit)
+# The hard seismic cases: whole runs at a coarse resolution.
+embank_add_test(solver_hard_tests SOURCES seismic_hard_test.cpp LIBS embank_solver embank_seismic LABELS slow)
 # Lateral sides on soil particles (roller, dashpot, free_field; docs/boundaries.md).
 embank_add_test(solver_sides_tests SOURCES sides_test.cpp LIBS embank_solver LABELS unit)

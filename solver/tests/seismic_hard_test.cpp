@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "embank/core/error.h"
+#include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
 #include "test_stages.h"
 
@@ -32,7 +33,7 @@ MaterialSpec make_material(const std::string& name, const std::string& model, do
 using testing::stage;
 
 
-// ---- Hard cases: a small embankment of rectangles on a foundation, coarse -------
+// ---- Hard cases: a small embankment of rectangles on a foundation, coarse ----------------
 
 struct Hard {
   std::string foundation_model = "drucker_prager";
@@ -92,6 +93,7 @@ Scene hard_scene(const Hard& h) {
   geo.max_steps = 6000;
   StageSpec settle = stage(StageType::kSettle, 0.5);
   s.stages = {geo, stage(StageType::kDynamic, h.shaking_s), settle};
+  seismic::resolve_motions(s);  // the synthetic record, before the solver is built
   return s;
 }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "embank/core/error.h"
+#include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
 #include "test_stages.h"
 
@@ -118,6 +119,7 @@ TEST(Stages, SyntheticMotionDrivesTheWallWithTheSeededRecord) {
   m.duration = 2.0;
   Scene s = layer_scene(0.5, m);
   s.stages = {stage(StageType::kDynamic, 2.5)};
+  seismic::resolve_motions(s);
   Simulation sim(s);
   double peak = 0.0;
   struct Peak : Observer {
