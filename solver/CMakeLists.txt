@@ -3,13 +3,30 @@ add_library(embank_solver
   src/neighbors.cpp
   src/mps_elastic.cpp
   src/motion.cpp
-  src/simulation.cpp
   src/drucker_prager.cpp
   src/material.cpp
+  src/material_set.cpp
   src/contact.cpp
+  # The time loop (simulation.cpp, stages.cpp) and its components (component.h,
+  # registered in components.cpp).
+  src/simulation.cpp
+  src/solver_state.cpp
+  src/stages.cpp
+  src/time_step.cpp
+  src/integrator.cpp
+  src/components.cpp
+  src/walls.cpp
+  src/compliant_base.cpp
+  src/sides.cpp
+  src/damping.cpp
+  src/contact_forces.cpp
+  src/monitors.cpp
+  src/flow_relaxation.cpp
+  src/fracture.cpp
+  src/energy.cpp
   src/strength_reduction.cpp)
 target_include_directories(embank_solver PUBLIC include)
 target_link_libraries(embank_solver
   PUBLIC embank_core embank_lattice Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE embank_seismic embank_warnings embank_tuning)
+  PRIVATE embank_warnings embank_tuning)
 add_subdirectory(tests)

@@ -1047,7 +1047,7 @@ TEST(SceneMotionRecord, RecordAndSyntheticKeysAreReadWithDefaults) {
   EXPECT_EQ(mr.format, "auto");
   EXPECT_EQ(mr.processing, "baseline:1 taper:0.05 bandpass:0.1:25");
   EXPECT_FALSE(mr.allow_drift);
-  EXPECT_TRUE(mr.table.empty());  // read by seismic::resolve_motion when the walls are built
+  EXPECT_TRUE(mr.table.empty());  // read by seismic::resolve_motions before the solver is built
   EXPECT_EQ(scene_to_json(parse(scene_to_toml(sr))), scene_to_json(sr));
 }
 

@@ -45,7 +45,7 @@ double motion_value(const MotionSpec& m, double t) {
 WallDriver::WallDriver(const MotionSpec& m) : spec_(m), dir_(m.direction[0], m.direction[1]) {
   if ((m.type == MotionType::kRecord || m.type == MotionType::kSynthetic) && m.table.empty()) {
     throw std::logic_error("WallDriver: a record or synthetic motion must be resolved first "
-                           "(seismic::resolve_motion)");
+                           "(seismic::resolve_motions)");
   }
   const double n = dir_.norm();
   if (n > 0.0) dir_ /= n;

@@ -134,12 +134,15 @@ TEST(Stages, SyntheticMotionDrivesTheWallWithTheSeededRecord) {
   EXPECT_LT(std::abs(sim.base_velocity().x()), 1e-3);  // the record ends at rest
 }
 
-TEST(Stages, DriftingRecordIsAnInputErrorWhenTheWallsAreBuilt) {
+// The solver reads no files: a record is read when the scene's motions are resolved, and a
+// solver given an unresolved one refuses to build.
+TEST(Stages, UnreadableRecordIsAnInputErrorWhenTheMotionsAreResolved) {
   MotionSpec m;
   m.type = MotionType::kRecord;
   m.file = "/nonexistent/record.AT2";
   Scene s = layer_scene(0.5, m);
-  EXPECT_THROW(Simulation sim(s), InputError);
+  EXPECT_THROW(seismic::resolve_motions(s), InputError);
+  EXPECT_THROW(Simulation sim(s), std::logic_error);
 }
 
 TEST(Stages, DetachedBodyHasNoBondsToTheWall) {

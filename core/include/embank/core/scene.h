@@ -97,7 +97,7 @@ enum class MotionQuantity { kAcceleration, kVelocity, kDisplacement };
 ///  synthetic: the project's seeded Kanai-Tajimi record (seismic/synth.h) of `duration`,
 ///          `pga_g`, `seed`, `ground_frequency`, `ground_damping`; acceleration only.
 /// record and synthetic are turned into acceleration rows in `table` by
-/// seismic::resolve_motion (the solver does it when it builds its walls).
+/// seismic::resolve_motions, before the solver is built (the solver reads no files).
 /// The value is the `quantity` (m/s2, m/s or m).
 struct MotionSpec {
   MotionType type = MotionType::kFixed;

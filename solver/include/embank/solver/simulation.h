@@ -1,17 +1,28 @@
 #pragma once
-// One MPS run: the particle lattice built from a Scene, the elastic operator, walls,
-// damping and the time loop. The loop has fixed named phases, in this order each step:
-//   forces      elastic (5)(6) and spin torque (9)-(12); stiffness-proportional damping
-//               (Rayleigh's dashpot, or the Maxwell element's stretch advanced first)
-//   walls       prescribed motions advance to n+1
-//   update      gravity, mass-proportional (or geostatic local) damping, leapfrog form of
-//               the position Verlet (13)-(16), energy bookkeeping, bounds/NaN check
-//   output      histories and snapshots at their intervals (through the Observer)
-// phase_times() says where the time went (bonds, plasticity, contact, update, ...).
-// A scene pays only for what it uses: no damping terms when h = 0, no periodic image
-// test when the domain is not periodic.
+// One MPS run: the particle lattice built from a Scene, the elastic operator, and the time
+// loop. Simulation::step is a fixed list of phases; the physics around the bond operator
+// (walls, compliant base, sides, damping, contact, monitors, flow relaxation, fracture,
+// energy) are components that join the phases they need (solver/src/component.h,
+// docs/architecture.md). Each step:
+//   step start   energies at t_n
+//   pre-force    the Maxwell stretch to n, the stiffness damping the operator applies
+//   forces       elastic (5)(6) and spin torque (9)-(12), material return maps, damping
+//   post-force   contact forces
+//   move walls   prescribed and compliant walls to n + 1
+//   pre-update   the reference wall's motion, the sides' forces
+//   update       gravity, mass-proportional (or geostatic local) damping, leapfrog form of
+//                the position Verlet (13)-(16), bounds/NaN check
+//   post-update  wall particles and their work, monitors, the energy record
+//   end of step  bond relaxation of flowing pairs, bond cutting
+// Stages (run_stage) call the Observer for output. phase_times() says where the time went.
+// A scene pays only for what it uses: a component it does not use is not registered, and
+// the operator's kernels are instantiated per feature (template flags).
+// Record and synthetic wall motions must be resolved before a Simulation is built
+// (seismic::resolve_motions): the solver reads no files.
 
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -118,6 +129,10 @@ struct PhaseTimes {
 };
 
 class Simulation;
+struct SolverState;
+struct Components;
+class Component;
+class Integrator;
 
 /// Hooks of the time loop; the default implementations do nothing.
 class Observer {
@@ -145,10 +160,15 @@ struct SnapshotFields {
 class Simulation {
  public:
   /// Builds everything from a validated scene. Throws InputError for a scene that is
-  /// valid key by key but cannot be built (no particles in a body, period < 2 re...).
+  /// valid key by key but cannot be built (no particles in a body, period < 2 re...), and
+  /// std::logic_error when a record or synthetic motion is not resolved
+  /// (seismic::resolve_motions).
   explicit Simulation(const Scene& scene);
   /// The same with the particles given (e.g. built from an embankment section).
   Simulation(const Scene& scene, const geometry::ParticleLattice& lattice);
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
+  ~Simulation();
 
   /// One stage (scene.h StageSpec). geostatic: gravity with local damping until the
   /// stage's tolerances are met (or max_steps), then velocities are zeroed and
@@ -175,39 +195,40 @@ class Simulation {
   void hold_walls(bool hold) { hold_walls_ = hold; }
 
   // State.
-  const Scene& scene() const { return scene_; }
-  const ParticleSet& particles() const { return ps_; }
-  ParticleSet& particles() { return ps_; }
-  const MpsElasticOperator& elastic() const { return *op_; }
-  const std::vector<MonitorPoint>& monitors() const { return monitors_; }
-  const TimeStepChoice& time_step() const { return dt_; }
-  double time() const { return time_; }
-  std::int64_t step_count() const { return steps_; }
-  std::int64_t total_steps() const { return total_steps_; }
-  const std::string& stage() const { return stage_; }
+  const Scene& scene() const;
+  const ParticleSet& particles() const;
+  ParticleSet& particles();
+  const MpsElasticOperator& elastic() const;
+  const std::vector<MonitorPoint>& monitors() const;
+  const TimeStepChoice& time_step() const;
+  double time() const;
+  std::int64_t step_count() const;
+  std::int64_t total_steps() const;
+  const std::string& stage() const;
   /// Energies at the start of the last step that recorded them (step(_, true)).
-  const EnergyState& energy() const { return energy_; }
+  const EnergyState& energy() const;
   /// Time of the last history row: the start of the last step, t_n = time() - dt.
-  double history_time() const { return steps_ > 0 ? time_ - dt_.dt : time_; }
-  std::size_t soil_count() const { return soil_count_; }
-  const ViscousDamping& damping() const { return damping_; }
+  double history_time() const;
+  std::size_t soil_count() const;
+  /// The scene's damping (all zero when undamped).
+  const ViscousDamping& damping() const;
   /// True when some material is plastic (the operator runs its plastic branch).
-  bool plastic() const { return plastic_enabled_; }
+  bool plastic() const;
   /// True when bonds can be cut (some plastic material with cutting on).
-  bool cutting() const { return cutting_enabled_; }
-  const PlasticState& plastic_state() const { return plastic_; }
-  std::size_t bonds_cut() const { return bonds_cut_; }
+  bool cutting() const;
+  const PlasticState& plastic_state() const;
+  std::size_t bonds_cut() const;
   /// The energy booked at bond cuts in tension so far in this stage [J/m] (the model's
   /// energy before minus after each cut).
-  double fracture_loss() const { return loss_fracture_; }
+  double fracture_loss() const;
   /// Where the time of the steps and stages so far went.
-  const PhaseTimes& phase_times() const { return times_; }
+  const PhaseTimes& phase_times() const;
   /// The contact model, or nullptr when the scene runs none.
-  const ContactModel* contact() const { return contact_.get(); }
+  const ContactModel* contact() const;
   /// Soil particles on roller or dashpot sides (scene.h SideBoundary), and the pairs of
   /// tied particles of free_field sides (left, right); both empty for other sides.
-  std::size_t side_particle_count() const { return side_.size(); }
-  const std::vector<std::pair<std::size_t, std::size_t>>& tied_pairs() const { return tied_; }
+  std::size_t side_particle_count() const;
+  const std::vector<std::pair<std::size_t, std::size_t>>& tied_pairs() const;
 
   /// Monitor k at history_time(): displacement relative to the damping reference wall (the
   /// base; x - x_ref minus the base's displacement since the stage that set x_ref), centred
@@ -236,92 +257,23 @@ class Simulation {
   void begin_stage(const std::string& name, bool continue_clock = false);
 
  private:
-  void build_particles(const geometry::ParticleLattice& lattice);
-  void build_monitors();
-  void choose_time_step();
   void check_state(std::int64_t first_bad) const;
-  double gravity_work() const;
-  void build_materials();
-  void build_sides();
-  /// Before the update: replaces the x (dashpot: and y) force of side particles so that
-  /// the update gives the side's motion (docs/boundaries.md).
-  void apply_sides(bool geostatic, const Vec2& ref_v_old, const Vec2& ref_acc);
-  /// After the update: work of the side reactions in the step [J/m].
-  double side_work(double dt) const;
-  const PlasticState* plastic_ptr() const;
-  double plastic_dissipation() const;
+  /// The stage kinds of run_stage (stages.cpp).
+  StageResult run_geostatic_stage(const StageSpec& stage, Observer* obs);
+  StageResult run_timed_stage(const StageSpec& stage, Observer* obs);
+  /// Calls obs and books its time as output.
+  template <class F>
+  void observe(Observer& obs, F call);
 
-  Scene scene_;
-  ParticleSet ps_;
-  std::unique_ptr<MpsElasticOperator> op_;
-  std::vector<std::unique_ptr<MaterialModel>> models_;  ///< per material
-  PlasticityHook hook_;
-  PlasticState plastic_;
-  bool plastic_enabled_ = false, cutting_enabled_ = false;
-  /// Per material: the share of a flowing pair's deformation its bond forgets per step;
-  /// relaxing_ when some share is positive.
-  std::vector<double> relax_fraction_;
-  bool relaxing_ = false;
-  std::vector<Vec2> x_bonded_;  ///< positions when new pairs were last bonded
-  std::size_t bonds_cut_ = 0;
-  double loss_fracture_ = 0.0, plastic_at_stage_ = 0.0, contact_at_stage_ = 0.0;
-  std::unique_ptr<ContactModel> contact_;
-  std::vector<ElasticConstants> elastic_;
-  std::vector<WallDriver> walls_;
-  /// A compliant wall (scene.h CompliantSpec): its input motion and dashpot.
-  struct Compliant {
-    std::size_t wall = 0;
-    double c = 0.0;     ///< dashpot rho_r V_r width [N s/m per m]
-    double mass = 0.0;  ///< [kg/m]
-    WallDriver input;   ///< the outcrop motion
-    double f_static = 0.0;  ///< x force of the soil on the wall at the end of the last geostatic stage
-  };
-  std::vector<Compliant> compliant_;  ///< empty unless a wall is compliant
-  /// A soil particle of a roller or dashpot side.
-  struct SideParticle {
-    std::size_t i = 0;
-    bool dashpot = false;
-    double cn = 0.0, ct = 0.0;  ///< dashpot rho Vp A, rho Vs A [N s/m per m]
-    double f_static = 0.0;      ///< x reaction at the end of the last geostatic stage [N/m]
-    Vec2 reaction = Vec2::Zero();  ///< force added by the side in the last step [N/m]
-    Vec2 v_old = Vec2::Zero();     ///< velocity at n - 1/2 of the last step
-  };
-  std::vector<SideParticle> side_;  ///< empty unless a side is roller or dashpot
-  std::vector<std::pair<std::size_t, std::size_t>> tied_;  ///< free_field (left, right)
-  std::vector<std::size_t> wall_particles_;
-  std::vector<MonitorPoint> monitors_;
-  std::vector<Vec2> monitor_v_prev_, monitor_acc_;
-  TimeStepChoice dt_;
-  ForceField forces_;
-  PeriodicX periodic_;
-  Vec2 gravity_ = Vec2::Zero();
-  ViscousDamping damping_;
-  /// The Maxwell element's stretch (translation, spin) per particle; empty for the dashpot.
-  std::vector<Vec2> maxwell_z_;
-  std::vector<double> maxwell_spin_;
-  int reference_wall_ = -1;
-  Vec2 base_acc_ = Vec2::Zero();
-  std::size_t soil_count_ = 0;
-  double time_ = 0.0;
-  std::int64_t steps_ = 0, total_steps_ = 0;
-  std::string stage_ = "initial";
-  // Energy accumulators for the current stage.
-  double work_walls_ = 0.0, loss_rayleigh_ = 0.0, loss_local_ = 0.0, initial_energy_ = 0.0;
-  EnergyState energy_;  ///< at the last recording step
-  std::vector<Vec2> x_stage_;  ///< soil positions at stage start (work of gravity)
-  /// Per-step work arrays, kept to avoid allocating every step.
-  struct Scratch {
-    std::vector<Vec2> wall_v_old;
-    std::vector<double> ray, loc, ke, unb;  ///< block partial sums
-    std::vector<std::int64_t> bad;
-  } scratch_;
-  // Geostatic convergence measures of the last step.
-  double max_unbalanced_ = 0.0;
-  double local_alpha_ = 0.8;   ///< Cundall's alpha of the running geostatic stage
+  std::unique_ptr<SolverState> state_;  ///< what the components share
+  std::unique_ptr<Components> components_;
+  /// The components joining each phase, in registration order (index: bit of Phase).
+  std::array<std::vector<Component*>, 7> phase_;
+  std::unique_ptr<Integrator> integrator_;
+  double max_unbalanced_ = 0.0;  ///< geostatic convergence measure of the last step
+  double local_alpha_ = 0.8;     ///< Cundall's alpha of the running geostatic stage
   bool hold_walls_ = false;
-  bool clock_started_ = false; ///< a dynamic stage has run (later ones continue its clock)
-  Vec2 base_d_ref_ = Vec2::Zero();  ///< reference wall displacement when x_ref was set
-  PhaseTimes times_;
+  bool clock_started_ = false;   ///< a dynamic stage has run (later ones continue its clock)
 };
 
 }  // namespace embank::solver

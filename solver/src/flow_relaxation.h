@@ -1,0 +1,29 @@
+#pragma once
+// Plastic flow that stays put (scene flow_relaxation > 0; docs/formulation.md): the bonds
+// of pairs in flow forget a share of the flow's deformation each step, pairs that moved
+// apart beyond re are cut, and new neighbours of flowing particles are bonded undeformed
+// once some flowing particle has moved a tenth of l0 since the last bonding
+// (MpsElasticOperator::relax_flowing_bonds, bond_new_pairs). Joins kEndOfStep, before
+// Fracture. Registered when some plastic material relaxes.
+
+#include <vector>
+
+#include "component.h"
+
+namespace embank::solver {
+
+class FlowRelaxation : public Component {
+ public:
+  explicit FlowRelaxation(const SolverState& s);
+
+  const char* name() const override { return "flow_relaxation"; }
+  unsigned phases() const override { return kEndOfStep; }
+  /// Nothing unless some particle is in flow. Marks the contact pair list stale when bonds
+  /// changed.
+  void end_of_step(SolverState& s, StepContext& c) override;
+
+ private:
+  std::vector<Vec2> x_bonded_;  ///< positions when new pairs were last bonded
+};
+
+}  // namespace embank::solver

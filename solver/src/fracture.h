@@ -1,0 +1,30 @@
+#pragma once
+// Bond cutting (scene `cutting`; paper section 3): particles whose return map went to the
+// apex of the yield surface (tension) cut their stretched bonds
+// (MpsElasticOperator::cut_stretched_bonds); the strain energy the model loses with them
+// is booked as the fracture loss. Joins kEndOfStep, after FlowRelaxation. Energy: the
+// fracture loss since the stage start. Registered when some plastic material cuts.
+
+#include "component.h"
+
+namespace embank::solver {
+
+class Fracture : public Component {
+ public:
+  const char* name() const override { return "fracture"; }
+  unsigned phases() const override { return kEndOfStep; }
+  /// Nothing unless some particle's return went to the apex. Marks the contact pair list
+  /// stale when bonds were cut.
+  void end_of_step(SolverState& s, StepContext& c) override;
+  void begin_stage(SolverState& s, bool continue_clock) override;
+  void add_energy(const SolverState& s, EnergyState& e) const override;
+
+  /// The energy booked at cuts so far in this stage: the model's energy before minus after
+  /// each cut [J/m].
+  double loss() const { return loss_; }
+
+ private:
+  double loss_ = 0.0;
+};
+
+}  // namespace embank::solver

@@ -1,0 +1,176 @@
+// The stages of a run (Simulation::run_stage; scene.h StageSpec): geostatic, dynamic and
+// settle, each a loop of Simulation::step with the observer called for output.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "component.h"
+#include "components.h"
+#include "embank/solver/simulation.h"
+#include "walls.h"
+
+namespace embank::solver {
+
+template <class F>
+void Simulation::observe(Observer& obs, F call) {
+  // Observer calls are the output phase of phase_times().
+  const auto t0 = std::chrono::steady_clock::now();
+  call(obs);
+  state_->times.output += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
+  return stage.type == StageType::kGeostatic ? run_geostatic_stage(stage, obs) : run_timed_stage(stage, obs);
+}
+
+StageResult Simulation::run_geostatic_stage(const StageSpec& stage, Observer* obs) {
+  SolverState& s = *state_;
+  ParticleSet& ps = s.ps;
+  StageResult r;
+  r.name = stage.name;
+  r.type = stage.type;
+  begin_stage(stage.name);
+  local_alpha_ = stage.local_damping;
+  double mean_weight = 0.0;
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (ps.is_soil(i)) mean_weight += ps.mass[i] * s.gravity.norm();
+  mean_weight /= static_cast<double>(std::max<std::size_t>(s.soil_count, 1));
+  if (mean_weight <= 0.0) mean_weight = 1.0;
+  constexpr int kCheckEvery = 25;
+  r.converged = false;
+  while (r.steps < stage.max_steps) {
+    const bool check = (r.steps + 1) % kCheckEvery == 0;
+    step(true, check);
+    ++r.steps;
+    if (obs && r.steps % 500 == 0) observe(*obs, [&](Observer& o) { o.on_progress(*this, 0.0); });
+    if (check) {
+      const EnergyState e = energy();
+      r.force_ratio = max_unbalanced_ / mean_weight;
+      r.kinetic_ratio = e.kinetic / std::max(std::abs(e.work_gravity), 1e-300);
+      if (r.force_ratio < stage.force_tolerance && r.kinetic_ratio < stage.kinetic_tolerance) {
+        r.converged = true;
+        break;
+      }
+    }
+  }
+  if (obs) observe(*obs, [&](Observer& o) { o.on_snapshot(*this); });
+  // Keep positions, rotations, bonds and stresses; restart motion and displacements.
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    ps.x_ref[i] = ps.x[i];
+    if (ps.is_soil(i)) {
+      ps.v[i].setZero();
+      ps.omega[i] = 0.0;
+    }
+  }
+  for (const auto& k : components_->all) k->end_geostatic(s);
+  return r;
+}
+
+StageResult Simulation::run_timed_stage(const StageSpec& stage, Observer* obs) {
+  SolverState& s = *state_;
+  const ParticleSet& ps = s.ps;
+  StageResult r;
+  r.name = stage.name;
+  r.type = stage.type;
+  const bool settle = stage.type == StageType::kSettle;
+  const bool first = !clock_started_;
+  begin_stage(stage.name, !first);
+  clock_started_ = true;
+  if (settle) {
+    hold_walls_ = true;
+    components_->walls->hold(s.ps);
+  } else {
+    hold_walls_ = false;
+  }
+  r.t_start = s.time;
+  const double t_end = s.time + stage.duration;
+  const double dt = s.dt.dt;
+  const auto n_steps = static_cast<std::int64_t>(std::ceil(stage.duration / dt - 1e-9));
+  const double h_int = s.scene.output.history_interval;
+  const double s_int = s.scene.output.snapshot_interval;
+  const double big = std::numeric_limits<double>::max();
+  const auto next_multiple = [&](double interval) {
+    return interval > 0.0 ? (std::floor(s.time / interval + 1e-9) + 1.0) * interval : big;
+  };
+  double next_history = next_multiple(h_int), next_snapshot = next_multiple(s_int);
+  if (obs && first) {
+    observe(*obs, [&](Observer& o) { o.on_history(*this); });
+    observe(*obs, [&](Observer& o) { o.on_snapshot(*this); });
+  }
+  const auto fastest = [&] {
+    double vmax = 0.0;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (ps.is_soil(i)) vmax = std::max(vmax, ps.v[i].norm());
+    return vmax;
+  };
+  constexpr int kSettleCheck = 25;
+  for (std::int64_t k = 0; k < n_steps; ++k) {
+    const double t_next = s.time + dt;
+    bool last = k + 1 == n_steps;
+    const bool check = settle && (k + 1) % kSettleCheck == 0;
+    const bool history_due = h_int <= 0.0 || t_next >= next_history - 1e-12 * dt;
+    step(false, last || history_due || check);
+    ++r.steps;
+    if (check) {
+      r.max_speed = fastest();
+      if (r.max_speed < stage.velocity_tolerance) last = true;
+    }
+    if (obs && (last || history_due)) {
+      observe(*obs, [&](Observer& o) { o.on_history(*this); });
+      while (next_history <= s.time + 1e-12 * dt) next_history += h_int > 0.0 ? h_int : dt;
+    }
+    if (obs && !last && s.time >= next_snapshot - 1e-12 * dt) {
+      observe(*obs, [&](Observer& o) { o.on_snapshot(*this); });
+      while (next_snapshot <= s.time + 1e-12 * dt) next_snapshot += s_int;
+    }
+    if (obs && (k % 256 == 255)) observe(*obs, [&](Observer& o) { o.on_progress(*this, t_end); });
+    if (last) break;
+  }
+  if (settle) {
+    r.max_speed = fastest();
+    r.converged = r.max_speed < stage.velocity_tolerance;
+  }
+  r.t_end = s.time;
+  if (obs && (r.steps > 0 || !first)) observe(*obs, [&](Observer& o) { o.on_snapshot(*this); });
+  return r;
+}
+
+std::vector<StageResult> Simulation::run_stages(Observer* obs) {
+  std::vector<StageResult> out;
+  for (const StageSpec& st : state_->scene.run_stages()) out.push_back(run_stage(st, obs));
+  return out;
+}
+
+GeostaticResult Simulation::run_geostatic(Observer* obs) {
+  GeostaticResult g;
+  if (!state_->scene.geostatic.enabled) {
+    begin_stage("geostatic");
+    return g;
+  }
+  StageSpec st;
+  st.type = StageType::kGeostatic;
+  st.name = "geostatic";
+  st.local_damping = state_->scene.geostatic.local_damping;
+  st.force_tolerance = state_->scene.geostatic.force_tolerance;
+  st.kinetic_tolerance = state_->scene.geostatic.kinetic_tolerance;
+  st.max_steps = state_->scene.geostatic.max_steps;
+  const StageResult r = run_stage(st, obs);
+  g.steps = r.steps;
+  g.converged = r.converged;
+  g.force_ratio = r.force_ratio;
+  g.kinetic_ratio = r.kinetic_ratio;
+  return g;
+}
+
+void Simulation::run_dynamic(Observer* obs) {
+  StageSpec st;
+  st.type = StageType::kDynamic;
+  st.name = "dynamic";
+  st.duration = state_->scene.time.duration;
+  clock_started_ = false;
+  run_stage(st, obs);
+}
+
+}  // namespace embank::solver
