@@ -1,0 +1,520 @@
+// The time loop's components one by one (solver/src/component.h): each is built on the
+// shared state of a small scene (build_solver_state) and driven through its hooks with a
+// hand-made step context, without the rest of the step.
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "compliant_base.h"
+#include "component.h"
+#include "components.h"
+#include "contact_forces.h"
+#include "damping.h"
+#include "embank/geometry/particle_lattice.h"
+#include "embank/solver/simulation.h"
+#include "energy.h"
+#include "flow_relaxation.h"
+#include "fracture.h"
+#include "integrator.h"
+#include "monitors.h"
+#include "sides.h"
+#include "walls.h"
+
+namespace embank::solver {
+namespace {
+
+MaterialSpec material(const std::string& model) {
+  MaterialSpec m;
+  m.name = "soil";
+  m.model = model;
+  m.youngs_modulus = 2e7;
+  m.poisson_ratio = 0.3;
+  m.density = 1800.0;
+  m.cohesion = 10e3;
+  m.friction_angle = 30.0;
+  return m;
+}
+
+/// A soil layer 6 m x 3 m at l0 = 0.5 m on a base wall moving at `base_velocity` in x
+/// (constant from t = 0), undamped, without gravity, sides or monitors.
+Scene layer(double base_velocity = 0.0, const std::string& model = "linear_elastic") {
+  Scene s;
+  s.lattice.l0 = 0.5;
+  s.materials.push_back(material(model));
+  s.domain = {-20.0, 20.0, -10.0, 10.0, false};
+  BodySpec b;
+  b.name = "layer";
+  b.material = "soil";
+  b.x_min = -3.0;
+  b.x_max = 3.0;
+  b.y_min = 0.0;
+  b.y_max = 3.0;
+  s.bodies.push_back(b);
+  WallSpec w;
+  w.name = "base";
+  w.material = "soil";
+  w.x_min = -3.0;
+  w.x_max = 3.0;
+  w.y_min = -2.0;
+  w.y_max = 0.0;
+  if (base_velocity != 0.0) {
+    w.motion.type = MotionType::kTable;
+    w.motion.quantity = MotionQuantity::kVelocity;
+    w.motion.table = {{0.0, base_velocity}, {100.0, base_velocity}};
+  }
+  s.walls.push_back(w);
+  s.physics.gravity = {0.0, 0.0};
+  return s;
+}
+
+std::unique_ptr<SolverState> state_of(const Scene& s) {
+  auto st = build_solver_state(s, geometry::rectangles_lattice(s));
+  st->dt.dt = 1e-4;
+  st->forces.force.assign(st->ps.size(), Vec2::Zero());
+  st->forces.torque.assign(st->ps.size(), 0.0);
+  return st;
+}
+
+StepContext context(const SolverState& s, bool geostatic = false, bool record_energy = false) {
+  StepContext c;
+  c.dt = s.dt.dt;
+  c.t = s.time;
+  c.geostatic = geostatic;
+  c.record_energy = record_energy;
+  return c;
+}
+
+std::vector<std::string> names(const std::vector<Component*>& list) {
+  std::vector<std::string> out;
+  for (const Component* k : list) out.emplace_back(k->name());
+  return out;
+}
+
+// ---- Registration -------------------------------------------------------------------------
+
+// A scene pays only for what it uses: an elastic, undamped scene without sides, monitors or
+// contact runs the walls and the energy book, nothing else.
+TEST(Registration, ElasticUndampedSceneRegistersOnlyWallsAndEnergy) {
+  auto s = state_of(layer());
+  const Components r = register_components(*s);
+  std::vector<Component*> all;
+  for (const auto& k : r.all) all.push_back(k.get());
+  EXPECT_EQ(names(all), (std::vector<std::string>{"walls", "energy"}));
+  EXPECT_EQ(r.compliant, nullptr);
+  EXPECT_EQ(r.sides, nullptr);
+  EXPECT_EQ(r.damping, nullptr);
+  EXPECT_EQ(r.monitors, nullptr);
+  EXPECT_EQ(r.fracture, nullptr);
+  EXPECT_TRUE(r.joining(kPreForce).empty());
+  EXPECT_TRUE(r.joining(kPostForce).empty());
+  EXPECT_TRUE(r.joining(kEndOfStep).empty());
+}
+
+// Every component, in the documented order, each in the phases it declares.
+TEST(Registration, SceneUsingEverythingRegistersEveryComponentInOrder) {
+  Scene sc = layer(0.1, "drucker_prager");
+  sc.materials[0].cutting = true;
+  sc.materials[0].flow_relaxation = 0.1;
+  sc.walls[0].compliant.halfspace_vs = 300.0;
+  sc.geometry.left.type = SideBoundary::kRoller;
+  sc.geometry.right.type = SideBoundary::kDashpot;
+  sc.damping.ratio = 0.05;
+  sc.damping.f1 = 2.0;
+  sc.damping.f2 = 20.0;
+  sc.damping.cutoff = 100.0;
+  MonitorSpec m;
+  m.name = "top";
+  m.position = {0.0, 3.0};
+  sc.monitors.push_back(m);
+  auto s = state_of(sc);
+  ASSERT_NE(s->contact, nullptr);  // contact auto: bonds can be cut
+  const Components r = register_components(*s);
+  std::vector<Component*> all;
+  for (const auto& k : r.all) all.push_back(k.get());
+  EXPECT_EQ(names(all), (std::vector<std::string>{"walls", "compliant_base", "sides", "damping", "contact",
+                                                  "monitors", "flow_relaxation", "fracture", "energy"}));
+  EXPECT_EQ(names(r.joining(kStepStart)), (std::vector<std::string>{"energy"}));
+  EXPECT_EQ(names(r.joining(kPreForce)), (std::vector<std::string>{"damping"}));
+  EXPECT_EQ(names(r.joining(kPostForce)), (std::vector<std::string>{"contact"}));
+  EXPECT_EQ(names(r.joining(kMoveWalls)), (std::vector<std::string>{"walls", "compliant_base"}));
+  EXPECT_EQ(names(r.joining(kPreUpdate)), (std::vector<std::string>{"walls", "sides"}));
+  EXPECT_EQ(names(r.joining(kPostUpdate)), (std::vector<std::string>{"walls", "sides", "monitors", "energy"}));
+  EXPECT_EQ(names(r.joining(kEndOfStep)), (std::vector<std::string>{"flow_relaxation", "fracture"}));
+}
+
+// ---- Walls --------------------------------------------------------------------------------
+
+// The work of a prescribed motion is -dt F . v_c summed over the wall particles, F with the
+// stiffness damping force; that force's own share is booked as damping loss. The wall
+// particles end where the motion puts them.
+TEST(Walls, BookTheWorkOfTheirMotionAndTheDampingLossOnWallParticles) {
+  auto s = state_of(layer(0.2));
+  Walls walls(*s);
+  walls.choose_reference(s->scene);
+  ASSERT_EQ(walls.reference(), 0);
+  walls.begin_stage(*s, false);
+  const std::size_t n = s->ps.size();
+  s->forces.force_damp.assign(n, Vec2::Zero());
+  for (std::size_t i : walls.particles()) {
+    s->forces.force[i] = Vec2(2.0, -1.0);
+    s->forces.force_damp[i] = Vec2(0.5, 0.25);
+  }
+  StepContext c = context(*s);
+  const Vec2 v_old = walls.drivers()[0].velocity();
+  walls.move_walls(*s, c);
+  walls.pre_update(*s, c);
+  const Vec2 v_new = walls.drivers()[0].velocity();
+  EXPECT_EQ(v_new, Vec2(0.2, 0.0));
+  EXPECT_EQ(c.ref_v_old, v_old);
+  EXPECT_EQ(c.ref_v_new, v_new);
+  EXPECT_EQ(c.ref_acc, Vec2((v_new - v_old) / c.dt));
+  walls.post_update(*s, c);
+  const Vec2 vc = 0.5 * (v_old + v_new);
+  const double count = static_cast<double>(walls.particles().size());
+  ASSERT_GT(count, 0.0);
+  const double work = -count * c.dt * Vec2(2.5, -0.75).dot(vc), loss = -count * c.dt * Vec2(0.5, 0.25).dot(vc);
+  EXPECT_NEAR(c.wall_work, work, 1e-12 * std::abs(work));
+  EXPECT_NEAR(s->ledger.damping_loss, loss, 1e-12 * std::abs(loss));
+  for (std::size_t i : walls.particles()) {
+    EXPECT_EQ(s->ps.v[i], v_new);
+    EXPECT_EQ(s->ps.x[i], Vec2(s->ps.x0[i] + walls.drivers()[0].displacement()));
+  }
+  EXPECT_NEAR(walls.drivers()[0].displacement().x(), c.dt * 0.2, 1e-18);
+}
+
+// Geostatic stages and held walls do not move them.
+TEST(Walls, StandStillInGeostaticStagesAndWhenHeld) {
+  auto s = state_of(layer(0.2));
+  Walls walls(*s);
+  walls.choose_reference(s->scene);
+  walls.begin_stage(*s, false);
+  StepContext geo = context(*s, true);
+  walls.move_walls(*s, geo);
+  EXPECT_EQ(walls.drivers()[0].displacement(), Vec2(Vec2::Zero()));
+  StepContext held = context(*s);
+  held.walls_held = true;
+  walls.move_walls(*s, held);
+  EXPECT_EQ(walls.drivers()[0].displacement(), Vec2(Vec2::Zero()));
+}
+
+// The solver reads no files: a record or synthetic motion must come resolved.
+TEST(Walls, RefuseAnUnresolvedSyntheticMotion) {
+  Scene sc = layer();
+  sc.walls[0].motion.type = MotionType::kSynthetic;
+  sc.walls[0].motion.pga_g = 0.1;
+  sc.walls[0].motion.duration = 1.0;
+  auto s = state_of(sc);
+  EXPECT_THROW(Walls w(*s), std::logic_error);
+}
+
+// ---- Compliant base -----------------------------------------------------------------------
+
+// With no soil force the base follows the outcrop velocity through its dashpot:
+// v+ = ((M - h) v- + dt C v_out) / (M + h), h = C dt / 2; it stands still in geostatic
+// stages.
+TEST(CompliantBase, UnloadedBaseFollowsTheOutcropThroughItsDashpot) {
+  Scene sc = layer(0.2);
+  sc.walls[0].compliant.halfspace_vs = 300.0;
+  auto s = state_of(sc);
+  Walls walls(*s);
+  CompliantBase base(*s, walls);
+  ASSERT_FALSE(base.empty());
+  ASSERT_TRUE(walls.drivers()[0].free());
+  walls.begin_stage(*s, false);
+  base.begin_stage(*s, false);
+  StepContext geo = context(*s, true);
+  base.move_walls(*s, geo);
+  EXPECT_EQ(walls.drivers()[0].velocity(), Vec2(Vec2::Zero()));
+  StepContext c = context(*s);
+  base.move_walls(*s, c);
+  const CompliantBase::Wall& w = base.walls()[0];
+  const double v_out = 0.5 * (0.0 + 0.2);  // the outcrop's velocity from -dt/2 (at rest) to dt/2
+  const double h = 0.5 * w.c * c.dt;
+  EXPECT_DOUBLE_EQ(walls.drivers()[0].velocity().x(), c.dt * w.c * v_out / (w.mass + h));
+  EXPECT_EQ(walls.drivers()[0].velocity().y(), 0.0);
+  EXPECT_EQ(base.input_acceleration(), Vec2(Vec2(0.2, 0.0) / c.dt));
+}
+
+// ---- Sides --------------------------------------------------------------------------------
+
+// A roller side holds its particles' x velocity at zero in a geostatic stage: the update
+// stops them, and the work of the side's reaction is booked with the walls'.
+TEST(Sides, RollerStopsItsParticlesInAGeostaticStageAndBooksTheWork) {
+  Scene sc = layer();
+  sc.geometry.left.type = SideBoundary::kRoller;
+  auto s = state_of(sc);
+  Sides sides(*s);
+  ASSERT_GT(sides.particle_count(), 0u);
+  EXPECT_TRUE(sides.tied_pairs().empty());
+  for (std::size_t i = 0; i < s->ps.size(); ++i) s->ps.v[i] = Vec2(0.2, 0.1);
+  StepContext c = context(*s, true);
+  sides.pre_update(*s, c);
+  std::vector<std::size_t> held;  // the particles whose force the side replaced
+  for (std::size_t i = 0; i < s->ps.size(); ++i)
+    if (s->forces.force[i].x() != 0.0) held.push_back(i);
+  EXPECT_EQ(held.size(), sides.particle_count());
+  Integrator().update(*s, c);
+  double expected = 0.0;
+  for (std::size_t i : held) {
+    EXPECT_NEAR(s->ps.v[i].x(), 0.0, 1e-15);
+    EXPECT_EQ(s->ps.v[i].y(), 0.1);  // free vertically
+    expected += c.dt * (-s->ps.mass[i] * 0.2 / c.dt) * 0.5 * (0.2 + s->ps.v[i].x());
+  }
+  EXPECT_LT(expected, 0.0);
+  sides.post_update(*s, c);
+  EXPECT_NEAR(c.wall_work, expected, 1e-12 * std::abs(expected));
+}
+
+// ---- Damping ------------------------------------------------------------------------------
+
+// The Maxwell element's bound is the undamped limit of the operator stiffened by its
+// spring, 0.9 (2 / omega_max) / sqrt(1 + kappa); Rayleigh's dashpot's is
+// 0.9 (2 / omega_max) (sqrt(1 + xi^2) - xi). Through Simulation too: the same number.
+TEST(Damping, StepBoundIsTheStabilityLimitOfTheDampedScheme) {
+  Scene sc = layer();
+  sc.damping.ratio = 0.1;
+  sc.damping.f1 = 10.0;
+  sc.damping.f2 = 100.0;
+  auto s = state_of(sc);
+  const ViscousDamping dashpot = ViscousDamping::from_spec(sc.damping);
+  sc.damping.cutoff = 300.0;
+  const ViscousDamping maxwell = ViscousDamping::from_spec(sc.damping);
+  ASSERT_GT(maxwell.kappa(), 0.0);
+  TimeStepChoice c;
+  c.omega_max = 2.0e4;
+  Damping(*s, maxwell).limit_time_step(*s, c);
+  EXPECT_EQ(c.dt_stability, 0.9 * (2.0 / c.omega_max) / std::sqrt(1.0 + maxwell.kappa()));
+  Damping(*s, dashpot).limit_time_step(*s, c);
+  const double xi = 0.5 * dashpot.beta * c.omega_max;
+  EXPECT_EQ(c.dt_stability, 0.9 * (2.0 / c.omega_max) * (std::sqrt(1.0 + xi * xi) - xi));
+
+  Simulation sim(sc);
+  const TimeStepChoice& t = sim.time_step();
+  EXPECT_EQ(sim.damping().maxwell_rate, maxwell.maxwell_rate);
+  EXPECT_EQ(t.dt_stability, 0.9 * (2.0 / t.omega_max) / std::sqrt(1.0 + maxwell.kappa()));
+}
+
+// Pre-force: the Maxwell stretch advances exactly for the rate held over the step, and the
+// operator gets kappa with the stretch; the dashpot gives beta; geostatic stages nothing.
+TEST(Damping, GivesTheOperatorItsInputsAndAdvancesTheMaxwellStretch) {
+  Scene sc = layer();
+  sc.damping.ratio = 0.1;
+  sc.damping.f1 = 10.0;
+  sc.damping.f2 = 100.0;
+  sc.damping.cutoff = 300.0;
+  auto s = state_of(sc);
+  for (std::size_t i = 0; i < s->ps.size(); ++i) {
+    s->ps.v[i] = Vec2(0.01 * static_cast<double>(i % 7), -0.02);
+    s->ps.omega[i] = 0.3;
+  }
+  const ViscousDamping d = ViscousDamping::from_spec(sc.damping);
+  Damping damping(*s, d);
+  StepContext geo = context(*s, true);
+  damping.pre_force(*s, geo);
+  EXPECT_EQ(geo.stiffness_damping, 0.0);
+  EXPECT_EQ(geo.damped_rates, nullptr);
+  EXPECT_EQ(geo.alpha, 0.0);
+  StepContext c = context(*s);
+  damping.pre_force(*s, c);
+  EXPECT_EQ(c.alpha, d.alpha);
+  EXPECT_EQ(c.stiffness_damping, d.kappa());
+  ASSERT_NE(c.damped_rates, nullptr);
+  const double gain = -std::expm1(-d.maxwell_rate * c.dt) / d.maxwell_rate;
+  for (std::size_t i = 0; i < s->ps.size(); ++i) {
+    EXPECT_EQ(c.damped_rates->v[i], Vec2(gain * s->ps.v[i]));
+    EXPECT_EQ(c.damped_rates->omega[i], gain * 0.3);
+  }
+  damping.end_geostatic(*s);
+  EXPECT_EQ(c.damped_rates->v[0], Vec2(Vec2::Zero()));
+
+  sc.damping.cutoff = 0.0;
+  Damping dashpot(*s, ViscousDamping::from_spec(sc.damping));
+  StepContext r = context(*s);
+  dashpot.pre_force(*s, r);
+  EXPECT_EQ(r.stiffness_damping, ViscousDamping::from_spec(sc.damping).beta);
+  EXPECT_EQ(r.damped_rates, nullptr);
+}
+
+// ---- Contact ------------------------------------------------------------------------------
+
+TEST(ContactForces, BoundTheStepByTheContactSpringsAndHoldTheirEnergy) {
+  Scene sc = layer();
+  sc.contact.mode = ContactMode::kOn;
+  auto s = state_of(sc);
+  ASSERT_NE(s->contact, nullptr);
+  ContactForces contact;
+  TimeStepChoice c;
+  contact.limit_time_step(*s, c);
+  EXPECT_EQ(c.dt_contact, s->contact->stable_dt(s->ps));
+  EXPECT_GT(c.dt_contact, 0.0);
+  contact.begin_stage(*s, false);
+  EnergyState e;
+  contact.add_energy(*s, e);
+  EXPECT_EQ(e.contact_energy, s->contact->spring_energy());
+  EXPECT_EQ(e.contact_loss, 0.0);
+  EXPECT_EQ(contact.stored_energy(*s), s->contact->spring_energy());
+}
+
+// ---- Monitors -----------------------------------------------------------------------------
+
+TEST(Monitors, AccelerationIsTheVelocityChangeOverTheStep) {
+  Scene sc = layer();
+  MonitorSpec m;
+  m.name = "top";
+  m.position = {0.1, 2.9};
+  sc.monitors.push_back(m);
+  auto s = state_of(sc);
+  Monitors monitors(*s);
+  ASSERT_EQ(monitors.points().size(), 1u);
+  const std::size_t i = monitors.points()[0].particle;
+  EXPECT_TRUE(s->ps.is_soil(i));
+  EXPECT_EQ(monitors.points()[0].snap_distance, (s->ps.x0[i] - Vec2(0.1, 2.9)).norm());
+  s->ps.v[i] = Vec2(1.0, 2.0);
+  monitors.begin_stage(*s, false);
+  EXPECT_EQ(monitors.acceleration(0), Vec2(Vec2::Zero()));
+  s->ps.v[i] = Vec2(1.5, 1.0);
+  StepContext c = context(*s);
+  monitors.post_update(*s, c);
+  EXPECT_EQ(monitors.acceleration(0), Vec2(Vec2(0.5, -1.0) / c.dt));
+}
+
+// ---- Flow relaxation and fracture ---------------------------------------------------------
+
+// Neither runs in an elastic scene (it does not register them); in a plastic scene where
+// nothing flows or fails in tension they change nothing.
+TEST(FlowRelaxationAndFracture, DoNothingWithoutFlowOrTension) {
+  {
+    Scene sc = layer();
+    sc.materials[0].cutting = true;          // ignored by an elastic material
+    sc.materials[0].flow_relaxation = 0.5;  // likewise
+    auto s = state_of(sc);
+    EXPECT_FALSE(s->materials->cutting());
+    EXPECT_FALSE(s->materials->relaxing());
+    const Components r = register_components(*s);
+    for (const auto& k : r.all) {
+      EXPECT_STRNE(k->name(), "flow_relaxation");
+      EXPECT_STRNE(k->name(), "fracture");
+    }
+  }
+  Scene sc = layer(0.0, "drucker_prager");
+  sc.materials[0].cutting = true;
+  sc.materials[0].flow_relaxation = 0.5;
+  auto s = state_of(sc);
+  ASSERT_TRUE(s->materials->cutting());
+  ASSERT_TRUE(s->materials->relaxing());
+  const std::size_t bonds = s->op->bond_count();
+  const double energy = s->op->strain_energy(s->ps, s->materials->state_ptr());
+  FlowRelaxation relax(*s);
+  Fracture fracture;
+  StepContext c = context(*s);
+  relax.end_of_step(*s, c);
+  fracture.end_of_step(*s, c);
+  EXPECT_EQ(s->op->bond_count(), bonds);
+  EXPECT_EQ(s->bonds_cut, 0u);
+  EXPECT_EQ(fracture.loss(), 0.0);
+  EXPECT_EQ(s->op->strain_energy(s->ps, s->materials->state_ptr()), energy);
+}
+
+// A particle whose return went to the apex cuts its stretched bonds; the change of the
+// model's strain energy at the cut (before minus after) is the fracture loss, reported as
+// its balance term until the next stage. (The particle keeps its stress through a shift of
+// its plastic strain, so in this made-up state, stretched without plastic strain, the
+// change need not be a loss.)
+TEST(Fracture, BooksTheStrainEnergyOfTheBondsItCuts) {
+  Scene sc = layer(0.0, "drucker_prager");
+  sc.materials[0].cutting = true;
+  auto s = state_of(sc);
+  for (std::size_t i = 0; i < s->ps.size(); ++i) {
+    if (s->ps.is_soil(i)) s->ps.x[i] = Vec2(1.01 * s->ps.x0[i].x(), s->ps.x0[i].y());
+  }
+  std::size_t middle = 0;
+  for (std::size_t i = 0; i < s->ps.size(); ++i)
+    if (s->ps.is_soil(i) && (s->ps.x0[i] - Vec2(0.0, 1.5)).norm() < (s->ps.x0[middle] - Vec2(0.0, 1.5)).norm())
+      middle = i;
+  s->materials->state().tensile[middle] = 1;
+  const double before = s->op->strain_energy(s->ps, s->materials->state_ptr());
+  Fracture fracture;
+  StepContext c = context(*s);
+  fracture.end_of_step(*s, c);
+  EXPECT_GT(s->bonds_cut, 0u);
+  const double after = s->op->strain_energy(s->ps, s->materials->state_ptr());
+  EXPECT_EQ(fracture.loss(), before - after);
+  EXPECT_NE(fracture.loss(), 0.0);
+  EnergyState e;
+  fracture.add_energy(*s, e);
+  EXPECT_EQ(e.fracture_loss, fracture.loss());
+  fracture.begin_stage(*s, true);
+  EXPECT_EQ(fracture.loss(), 0.0);
+}
+
+// ---- Energy book --------------------------------------------------------------------------
+
+// At a stage start the balance's initial energy is kinetic + strain + what the components
+// store; the step's wall work goes to the ledger every step, the record centres the
+// ledger's sums on t_n and takes each component's terms.
+TEST(EnergyBook, StartsFromKineticStrainAndStoredEnergyAndCentresTheLedger) {
+  Scene sc = layer();
+  sc.contact.mode = ContactMode::kOn;
+  auto s = state_of(sc);
+  for (std::size_t i = 0; i < s->ps.size(); ++i) s->ps.v[i] = Vec2(0.1, 0.0);
+  ContactForces contact;
+  Fracture fracture;  // a component with a balance term of its own
+  EnergyBook book(*s, {&contact, &fracture});
+  contact.begin_stage(*s, false);
+  book.begin_stage(*s, false);
+  double ke = 0.0;
+  for (std::size_t i = 0; i < s->ps.size(); ++i)
+    if (s->ps.is_soil(i)) ke += 0.5 * s->ps.mass[i] * 0.01;
+  EXPECT_NEAR(book.state().kinetic, ke, 1e-12 * ke);
+  EXPECT_EQ(book.state().initial,
+            book.state().kinetic + s->op->strain_energy(s->ps) + s->contact->spring_energy());
+
+  StepContext quiet = context(*s);
+  quiet.wall_work = 2.0;
+  book.post_update(*s, quiet);
+  EXPECT_EQ(s->ledger.work_walls, 2.0);
+  EXPECT_EQ(book.state().work_walls, 0.0);  // not a recording step
+
+  StepContext c = context(*s, false, true);
+  book.step_start(*s, c);
+  s->ledger.open_step(0.5, 0.0);
+  c.wall_work = 1.0;
+  c.kinetic = 7.0;
+  book.post_update(*s, c);
+  EXPECT_EQ(book.state().work_walls, 0.5 * (2.0 + 3.0));
+  EXPECT_EQ(book.state().damping_loss, 0.5 * (0.0 + 0.5));
+  EXPECT_EQ(book.state().kinetic, 7.0);
+  EXPECT_EQ(book.state().fracture_loss, 0.0);
+  EXPECT_EQ(book.state().contact_energy, s->contact->spring_energy());
+}
+
+// ---- Integrator ---------------------------------------------------------------------------
+
+// A free particle under gravity: v+ = v- + dt g, x+ = x + dt v+, kinetic energy at t_n the
+// product form 1/2 m v- . v+.
+TEST(Integrator, FreeParticlesFallWithGravity) {
+  Scene sc = layer();
+  sc.physics.gravity = {0.0, -9.81};
+  sc.walls.clear();
+  auto s = state_of(sc);  // the forces stay zero: only gravity acts
+  for (std::size_t i = 0; i < s->ps.size(); ++i) s->ps.v[i] = Vec2(0.5, 0.0);
+  const std::vector<Vec2> x = s->ps.x;
+  StepContext c = context(*s, false, true);
+  const UpdateSums u = Integrator().update(*s, c);
+  const Vec2 v_new = Vec2(0.5, 0.0) + c.dt * Vec2(0.0, -9.81);
+  double ke = 0.0;
+  for (std::size_t i = 0; i < s->ps.size(); ++i) {
+    EXPECT_NEAR((s->ps.v[i] - v_new).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((s->ps.x[i] - x[i] - c.dt * v_new).norm(), 0.0, 1e-15);
+    ke += 0.5 * s->ps.mass[i] * Vec2(0.5, 0.0).dot(v_new);
+  }
+  EXPECT_NEAR(u.kinetic, ke, 1e-12 * ke);
+  EXPECT_EQ(u.first_bad, -1);
+  EXPECT_EQ(u.damping_loss, 0.0);
+}
+
+}  // namespace
+}  // namespace embank::solver
