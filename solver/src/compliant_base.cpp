@@ -54,7 +54,8 @@ void CompliantBase::move_walls(SolverState& s, StepContext& c) {
     const double h = 0.5 * w.c * dt;
     // The static reaction of the geostatic stage is the half-space's: only the change
     // drives the base, so an asymmetric section does not creep.
-    const double v_new = ((w.mass - h) * v_old + dt * (f - w.f_static + w.c * v_out)) / (w.mass + h);
+    const double v_new =
+        ((w.mass - h) * v_old + dt * (f - w.f_static + w.c * v_out)) / (w.mass + h);
     drivers[w.wall].impose_velocity(Vec2(v_new, 0.0), dt);
   }
 }

@@ -36,10 +36,11 @@ class CompliantBase : public Component {
 
   struct Wall {
     std::size_t wall = 0;
-    double c = 0.0;         ///< dashpot rho_r V_r width [N s/m per m]
-    double mass = 0.0;      ///< [kg/m]
-    WallDriver input;       ///< the outcrop motion
-    double f_static = 0.0;  ///< x force of the soil on the wall at the end of the last geostatic stage
+    double c = 0.0;     ///< dashpot rho_r V_r width [N s/m per m]
+    double mass = 0.0;  ///< [kg/m]
+    WallDriver input;   ///< the outcrop motion
+    double f_static =
+        0.0;  ///< x force of the soil on the wall at the end of the last geostatic stage
   };
   const std::vector<Wall>& walls() const { return walls_; }
 

@@ -28,13 +28,15 @@ namespace embank::solver {
 /// the clock advances between kPostUpdate and kEndOfStep. Within a phase, components run in
 /// the order register_components adds them.
 enum Phase : unsigned {
-  kStepStart = 1u << 0,   ///< nothing has moved yet: energies at t_n
-  kPreForce = 1u << 1,    ///< before the bond operator: the stiffness damping it applies
-  kPostForce = 1u << 2,   ///< after the bond operator: forces added to it (contact)
-  kMoveWalls = 1u << 3,   ///< walls from n to n + 1
-  kPreUpdate = 1u << 4,   ///< before the soil update: the reference wall's motion, constraints on forces
-  kPostUpdate = 1u << 5,  ///< after the soil update: wall particles, work, monitors, the energy record
-  kEndOfStep = 1u << 6,   ///< after the clock advanced: changes of the bond list
+  kStepStart = 1u << 0,  ///< nothing has moved yet: energies at t_n
+  kPreForce = 1u << 1,   ///< before the bond operator: the stiffness damping it applies
+  kPostForce = 1u << 2,  ///< after the bond operator: forces added to it (contact)
+  kMoveWalls = 1u << 3,  ///< walls from n to n + 1
+  kPreUpdate =
+      1u << 4,  ///< before the soil update: the reference wall's motion, constraints on forces
+  kPostUpdate =
+      1u << 5,  ///< after the soil update: wall particles, work, monitors, the energy record
+  kEndOfStep = 1u << 6,  ///< after the clock advanced: changes of the bond list
 };
 constexpr int kPhaseCount = 7;
 
@@ -42,8 +44,8 @@ constexpr int kPhaseCount = 7;
 /// [J/m]. Each sum keeps one order of additions (the update's block sums, then the walls'
 /// terms particle by particle), so the totals do not depend on how the step is split.
 struct EnergyLedger {
-  double work_walls = 0.0;          ///< work of the walls' prescribed motions and of the sides
-  double damping_loss = 0.0;        ///< viscous damping: soil particles (update), wall particles (Walls)
+  double work_walls = 0.0;    ///< work of the walls' prescribed motions and of the sides
+  double damping_loss = 0.0;  ///< viscous damping: soil particles (update), wall particles (Walls)
   double local_damping_loss = 0.0;  ///< geostatic local damping (update)
   /// The three at the start of the last step: the record centres each step's increment on t_n.
   double work_walls_prev = 0.0, damping_loss_prev = 0.0, local_damping_loss_prev = 0.0;
@@ -89,7 +91,8 @@ struct SolverState {
 /// Validates the scene and builds the state the components share: particles from the
 /// lattice, materials, the bond operator (detached bodies bonded apart), the contact model
 /// when the scene runs contact. Throws InputError for a scene that cannot be built.
-std::unique_ptr<SolverState> build_solver_state(const Scene& scene, const geometry::ParticleLattice& lattice);
+std::unique_ptr<SolverState> build_solver_state(const Scene& scene,
+                                                const geometry::ParticleLattice& lattice);
 
 /// The step being run: its parameters, and what one phase hands to the next.
 struct StepContext {

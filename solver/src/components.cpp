@@ -28,10 +28,12 @@ Components register_components(SolverState& s) {
   };
   r.walls = add(std::make_unique<Walls>(s));
   // A compliant wall is a free wall of Walls: before the reference wall is chosen.
-  if (auto c = std::make_unique<CompliantBase>(s, *r.walls); !c->empty()) r.compliant = add(std::move(c));
+  if (auto c = std::make_unique<CompliantBase>(s, *r.walls); !c->empty())
+    r.compliant = add(std::move(c));
   r.walls->choose_reference(s.scene);
   if (auto c = std::make_unique<Sides>(s); !c->empty()) r.sides = add(std::move(c));
-  if (const ViscousDamping d = ViscousDamping::from_spec(s.scene.damping); d.alpha > 0.0 || d.beta > 0.0) {
+  if (const ViscousDamping d = ViscousDamping::from_spec(s.scene.damping);
+      d.alpha > 0.0 || d.beta > 0.0) {
     r.damping = add(std::make_unique<Damping>(s, d));
   }
   if (s.contact) add(std::make_unique<ContactForces>());
@@ -45,4 +47,3 @@ Components register_components(SolverState& s) {
 }
 
 }  // namespace embank::solver
-

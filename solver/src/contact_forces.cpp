@@ -11,13 +11,17 @@ void ContactForces::post_force(SolverState& s, StepContext& c) {
   s.times.contact += c.lap() - rebuild;
 }
 
-void ContactForces::begin_stage(SolverState& s, bool) { dissipated_at_stage_ = s.contact->dissipated(); }
+void ContactForces::begin_stage(SolverState& s, bool) {
+  dissipated_at_stage_ = s.contact->dissipated();
+}
 
 void ContactForces::limit_time_step(const SolverState& s, TimeStepChoice& c) const {
   c.dt_contact = s.contact->stable_dt(s.ps);
 }
 
-double ContactForces::stored_energy(const SolverState& s) const { return s.contact->spring_energy(); }
+double ContactForces::stored_energy(const SolverState& s) const {
+  return s.contact->spring_energy();
+}
 
 void ContactForces::add_energy(const SolverState& s, EnergyState& e) const {
   e.contact_energy = s.contact->spring_energy();

@@ -7,9 +7,10 @@ namespace embank::solver {
 
 double EnergyState::balance_error() const {
   const double work = work_gravity + work_walls;
-  const double held = kinetic + strain + contact_energy - initial + damping_loss + local_damping_loss +
-                      plastic_loss + fracture_loss + contact_loss;
-  const double scale = std::max({std::abs(work), std::abs(initial), std::abs(strain), std::abs(kinetic), 1e-300});
+  const double held = kinetic + strain + contact_energy - initial + damping_loss +
+                      local_damping_loss + plastic_loss + fracture_loss + contact_loss;
+  const double scale =
+      std::max({std::abs(work), std::abs(initial), std::abs(strain), std::abs(kinetic), 1e-300});
   return std::abs(work - held) / scale;
 }
 

@@ -13,7 +13,8 @@ void FlowRelaxation::end_of_step(SolverState& s, StepContext& c) {
   for (std::size_t i = 0; i < ps.size() && !any; ++i) any = plastic.yielding[i] != 0;
   if (any) {
     const PlasticityHook& hook = s.materials->plastic_hook();
-    const MpsElasticOperator::Relaxation r = s.op->relax_flowing_bonds(ps, hook, s.materials->relax_fraction());
+    const MpsElasticOperator::Relaxation r =
+        s.op->relax_flowing_bonds(ps, hook, s.materials->relax_fraction());
     bool changed = r.cut > 0;
     s.bonds_cut += r.cut;
     // New neighbours of flowing particles are bonded once some flowing particle has moved

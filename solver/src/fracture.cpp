@@ -17,8 +17,8 @@ void Fracture::end_of_step(SolverState& s, StepContext& c) {
       if (!s.scene.materials[m].cutting) failing[i] = 0;
     }
     const double before = s.op->strain_energy(ps, &plastic);
-    const std::size_t cut = s.op->cut_stretched_bonds(ps, failing, &s.materials->plastic_hook(),
-                                                      s.contact ? s.contact->contact_distance() : 0.0);
+    const std::size_t cut = s.op->cut_stretched_bonds(
+        ps, failing, &s.materials->plastic_hook(), s.contact ? s.contact->contact_distance() : 0.0);
     if (cut > 0) {
       s.bonds_cut += cut;
       if (s.contact) s.contact->invalidate();

@@ -8,6 +8,8 @@ namespace {
 
 constexpr std::size_t kBlock = 1024;  ///< reduction block: fixed, so sums do not depend on threads
 
+double sign(double x) { return x > 0 ? 1.0 : x < 0 ? -1.0 : 0.0; }
+
 }  // namespace
 
 UpdateSums Integrator::update(SolverState& s, const StepContext& c) {
@@ -41,9 +43,9 @@ UpdateSums Integrator::update(SolverState& s, const StepContext& c) {
       if (geostatic) {
         unb = std::max(unb, f.norm());
         // Cundall's local damping: a force opposing the velocity, proportional to |F|.
-        const Vec2 fl(-alpha_local * std::abs(f.x()) * (v_old.x() > 0 ? 1.0 : v_old.x() < 0 ? -1.0 : 0.0),
-                      -alpha_local * std::abs(f.y()) * (v_old.y() > 0 ? 1.0 : v_old.y() < 0 ? -1.0 : 0.0));
-        const double tl = -alpha_local * std::abs(tq) * (w_old > 0 ? 1.0 : w_old < 0 ? -1.0 : 0.0);
+        const Vec2 fl(-alpha_local * std::abs(f.x()) * sign(v_old.x()),
+                      -alpha_local * std::abs(f.y()) * sign(v_old.y()));
+        const double tl = -alpha_local * std::abs(tq) * sign(w_old);
         v_new = v_old + dt / m * (f + fl);
         w_new = w_old + dt / inert * (tq + tl);
         const Vec2 vc = 0.5 * (v_old + v_new);

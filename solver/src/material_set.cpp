@@ -13,8 +13,9 @@ MaterialSet::MaterialSet(const Scene& scene, std::size_t particles) {
     p.cohesion = spec.cohesion;
     p.friction_angle = spec.friction_angle;
     p.dilatancy_angle = spec.dilatancy_angle;
-    p.fit = spec.fit == YieldFit::kOuter ? DpFit::kOuter : spec.fit == YieldFit::kInner ? DpFit::kInner
-                                                                                        : DpFit::kPlaneStrain;
+    p.fit = spec.fit == YieldFit::kOuter   ? DpFit::kOuter
+            : spec.fit == YieldFit::kInner ? DpFit::kInner
+                                           : DpFit::kPlaneStrain;
     models_.push_back(make_material_model(p));
     relax_fraction_.push_back(0.0);
     if (!models_.back()->elastic()) {

@@ -13,7 +13,8 @@ Sides::Sides(const SolverState& s) {
   const ParticleSet& ps = s.ps;
   const SideBoundary left = scene.geometry.left.type, right = scene.geometry.right.type;
   const auto acts = [](SideBoundary t) {
-    return t == SideBoundary::kRoller || t == SideBoundary::kDashpot || t == SideBoundary::kFreeField;
+    return t == SideBoundary::kRoller || t == SideBoundary::kDashpot ||
+           t == SideBoundary::kFreeField;
   };
   if (!acts(left) && !acts(right)) return;
   // The outermost soil particle of each lattice row: within 3/4 l0 of the soil's x extent
@@ -97,8 +98,9 @@ void Sides::pre_update(SolverState& s, StepContext& c) {
       // Roller: held at the base's horizontal velocity (zero in geostatic stages), free
       // vertically. Geostatic: v+ = v- + dt F / m (local damping is zero at v- = 0);
       // dynamic: the relative update of the mass-proportional damping with v_rel+ = 0.
-      const double f_total = geostatic ? -m * sp.v_old.x() / dt
-                                       : m * (ref_acc.x() - (1.0 - cm) * (sp.v_old.x() - ref_v_old.x()) / dt);
+      const double f_total =
+          geostatic ? -m * sp.v_old.x() / dt
+                    : m * (ref_acc.x() - (1.0 - cm) * (sp.v_old.x() - ref_v_old.x()) / dt);
       f.x() = f_total - m * gravity.x() - damp_x(i);
     } else {
       // Dashpot: the static reaction plus rho V A on the velocity relative to the base at
@@ -109,7 +111,9 @@ void Sides::pre_update(SolverState& s, StepContext& c) {
     }
     sp.reaction = f - before;
   }
-  const auto damp = [&](std::size_t i) { return damped ? forces.force_damp[i] : Vec2(Vec2::Zero()); };
+  const auto damp = [&](std::size_t i) {
+    return damped ? forces.force_damp[i] : Vec2(Vec2::Zero());
+  };
   for (const auto& [i, j] : tied_) {
     // One velocity for the pair: its total force shared in proportion to the mass. Both
     // components: the missing shear tractions of the two faces, equal and opposite in a

@@ -39,12 +39,12 @@ class Sides : public Component {
   struct SideParticle {
     std::size_t i = 0;
     bool dashpot = false;
-    double cn = 0.0, ct = 0.0;  ///< dashpot rho Vp A, rho Vs A [N s/m per m]
-    double f_static = 0.0;      ///< x reaction at the end of the last geostatic stage [N/m]
+    double cn = 0.0, ct = 0.0;     ///< dashpot rho Vp A, rho Vs A [N s/m per m]
+    double f_static = 0.0;         ///< x reaction at the end of the last geostatic stage [N/m]
     Vec2 reaction = Vec2::Zero();  ///< force added by the side in the last step [N/m]
     Vec2 v_old = Vec2::Zero();     ///< velocity at n - 1/2 of the last step
   };
-  std::vector<SideParticle> side_;                          ///< roller and dashpot sides
+  std::vector<SideParticle> side_;                         ///< roller and dashpot sides
   std::vector<std::pair<std::size_t, std::size_t>> tied_;  ///< free_field (left, right)
 };
 

@@ -39,13 +39,16 @@ std::string vec_str(const Vec2& v) {
 
 }  // namespace
 
-Simulation::Simulation(const Scene& scene) : Simulation(scene, geometry::rectangles_lattice(scene)) {}
+Simulation::Simulation(const Scene& scene)
+    : Simulation(scene, geometry::rectangles_lattice(scene)) {}
 
 Simulation::Simulation(const Scene& scene, const geometry::ParticleLattice& lattice)
-    : state_(build_solver_state(scene, lattice)), local_alpha_(state_->scene.geostatic.local_damping) {
+    : state_(build_solver_state(scene, lattice)),
+      local_alpha_(state_->scene.geostatic.local_damping) {
   SolverState& s = *state_;
   components_ = std::make_unique<Components>(register_components(s));
-  for (unsigned k = 0; k < phase_.size(); ++k) phase_[k] = components_->joining(static_cast<Phase>(1u << k));
+  for (unsigned k = 0; k < phase_.size(); ++k)
+    phase_[k] = components_->joining(static_cast<Phase>(1u << k));
   integrator_ = std::make_unique<Integrator>();
   s.dt = choose_time_step(s, components_->all);
 }
@@ -74,7 +77,9 @@ void Simulation::step(bool geostatic, bool record_energy) {
   c.record_energy = record_energy;
   c.walls_held = hold_walls_;
   c.local_alpha = local_alpha_;
-  const auto& joining = [this](Phase p) -> const std::vector<Component*>& { return phase_[index_of(p)]; };
+  const auto& joining = [this](Phase p) -> const std::vector<Component*>& {
+    return phase_[index_of(p)];
+  };
 
   // Step start: energies at t_n (positions before the update).
   for (Component* k : joining(kStepStart)) k->step_start(s, c);
@@ -124,14 +129,15 @@ void Simulation::check_state(std::int64_t first_bad) const {
     << " s): particle " << i << " at " << vec_str(x) << " ";
   if (!std::isfinite(x.x()) || !std::isfinite(x.y()) || !std::isfinite(ps.theta[i]) ||
       !std::isfinite(ps.omega[i])) {
-    s << "has a non-finite position or rotation (velocity " << vec_str(ps.v[i]) << ", theta " << ps.theta[i] << ")";
+    s << "has a non-finite position or rotation (velocity " << vec_str(ps.v[i]) << ", theta "
+      << ps.theta[i] << ")";
   } else {
     const DomainSpec& d = st.scene.domain;
     s << "left the domain [" << d.x_min << ", " << d.x_max << "] x [" << d.y_min << ", " << d.y_max
       << "] (velocity " << vec_str(ps.v[i]) << ")";
   }
-  s << "; dt = " << st.dt.dt << " s (" << st.dt.limit << " limit; the operator's stable Courant number is "
-    << st.dt.courant_critical << ")";
+  s << "; dt = " << st.dt.dt << " s (" << st.dt.limit
+    << " limit; the operator's stable Courant number is " << st.dt.courant_critical << ")";
   throw RunError(s.str());
 }
 
@@ -150,7 +156,9 @@ std::int64_t Simulation::step_count() const { return state_->steps; }
 std::int64_t Simulation::total_steps() const { return state_->total_steps; }
 const std::string& Simulation::stage() const { return state_->stage; }
 const EnergyState& Simulation::energy() const { return components_->energy->state(); }
-double Simulation::history_time() const { return state_->steps > 0 ? state_->time - state_->dt.dt : state_->time; }
+double Simulation::history_time() const {
+  return state_->steps > 0 ? state_->time - state_->dt.dt : state_->time;
+}
 std::size_t Simulation::soil_count() const { return state_->soil_count; }
 const ViscousDamping& Simulation::damping() const {
   static const ViscousDamping kUndamped;
@@ -160,7 +168,9 @@ bool Simulation::plastic() const { return state_->materials->plastic(); }
 bool Simulation::cutting() const { return state_->materials->cutting(); }
 const PlasticState& Simulation::plastic_state() const { return state_->materials->state(); }
 std::size_t Simulation::bonds_cut() const { return state_->bonds_cut; }
-double Simulation::fracture_loss() const { return components_->fracture ? components_->fracture->loss() : 0.0; }
+double Simulation::fracture_loss() const {
+  return components_->fracture ? components_->fracture->loss() : 0.0;
+}
 const PhaseTimes& Simulation::phase_times() const { return state_->times; }
 const ContactModel* Simulation::contact() const { return state_->contact.get(); }
 std::size_t Simulation::side_particle_count() const {
@@ -175,8 +185,8 @@ const std::vector<std::pair<std::size_t, std::size_t>>& Simulation::tied_pairs()
 Vec2 Simulation::monitor_displacement(std::size_t k) const {
   const SolverState& s = *state_;
   const std::size_t i = monitors()[k].particle;
-  return s.ps.x[i] - (s.steps > 0 ? Vec2(s.dt.dt * s.ps.v[i]) : Vec2(Vec2::Zero())) - s.ps.x_ref[i] -
-         base_displacement();
+  return s.ps.x[i] - (s.steps > 0 ? Vec2(s.dt.dt * s.ps.v[i]) : Vec2(Vec2::Zero())) -
+         s.ps.x_ref[i] - base_displacement();
 }
 Vec2 Simulation::base_displacement() const {
   return components_->walls->base_displacement(state_->steps > 0, state_->dt.dt);
@@ -185,10 +195,13 @@ Vec2 Simulation::base_velocity() const { return components_->walls->base_velocit
 Vec2 Simulation::monitor_velocity(std::size_t k) const {
   return state_->ps.v[monitors()[k].particle] - 0.5 * state_->dt.dt * monitor_acceleration(k);
 }
-Vec2 Simulation::monitor_acceleration(std::size_t k) const { return components_->monitors->acceleration(k); }
+Vec2 Simulation::monitor_acceleration(std::size_t k) const {
+  return components_->monitors->acceleration(k);
+}
 Vec2 Simulation::base_acceleration() const { return components_->walls->base_acceleration(); }
 Vec2 Simulation::input_acceleration() const {
-  return components_->compliant ? components_->compliant->input_acceleration() : base_acceleration();
+  return components_->compliant ? components_->compliant->input_acceleration()
+                                : base_acceleration();
 }
 
 void Simulation::snapshot_fields(SnapshotFields& out) const {
@@ -213,7 +226,8 @@ void Simulation::snapshot_fields(SnapshotFields& out) const {
   }
   s.op->strain_stress(ps, out.strain, out.stress, s.materials->state_ptr());
   if (s.materials->plastic()) {
-    out.plastic_strain.assign(s.materials->state().equivalent.begin(), s.materials->state().equivalent.end());
+    out.plastic_strain.assign(s.materials->state().equivalent.begin(),
+                              s.materials->state().equivalent.end());
     out.cut_bonds.assign(s.op->cut_count().begin(), s.op->cut_count().end());
   } else {
     out.plastic_strain.clear();

@@ -6,22 +6,23 @@
 
 namespace embank::solver {
 
-std::unique_ptr<SolverState> build_solver_state(const Scene& scene, const geometry::ParticleLattice& lattice) {
+std::unique_ptr<SolverState> build_solver_state(const Scene& scene,
+                                                const geometry::ParticleLattice& lattice) {
   auto state = std::make_unique<SolverState>(scene);
   SolverState& s = *state;
   const Scene& sc = s.scene;
   validate_scene(s.scene);
   for (const auto& m : sc.materials) {
-    s.elastic.push_back(ElasticConstants::from_young(m.youngs_modulus, m.poisson_ratio,
-                                                     m.model == "linear_elastic" ? 1.0 : m.network_share));
+    s.elastic.push_back(ElasticConstants::from_young(
+        m.youngs_modulus, m.poisson_ratio, m.model == "linear_elastic" ? 1.0 : m.network_share));
   }
   s.periodic = PeriodicX{sc.domain.periodic_x, sc.domain.x_min, sc.domain.x_max - sc.domain.x_min};
   const double l0 = sc.lattice.l0;
   const double re = sc.lattice.re_ratio * l0;
   if (s.periodic.enabled && s.periodic.length < 2.0 * re) {
     throw InputError(sc.source.string(), 0, "domain.x_max",
-                     "a periodic domain must be at least 2 re = " + std::to_string(2.0 * re) + " m wide, got " +
-                         std::to_string(s.periodic.length) + " m");
+                     "a periodic domain must be at least 2 re = " + std::to_string(2.0 * re) +
+                         " m wide, got " + std::to_string(s.periodic.length) + " m");
   }
   s.gravity = Vec2(sc.physics.gravity[0], sc.physics.gravity[1]);
 
@@ -32,8 +33,8 @@ std::unique_ptr<SolverState> build_solver_state(const Scene& scene, const geomet
     const double rho = sc.materials[mat].density;
     const double vol = lattice.site_area;
     const auto kind = lattice.kind[k] == 0 ? ParticleKind::kSoil : ParticleKind::kWall;
-    ps.add(Vec2(lattice.position[k][0], lattice.position[k][1]), kind, lattice.material[k], lattice.zone[k],
-           lattice.wall[k], vol, rho * vol, rho * vol * l0 * l0 / 6.0);
+    ps.add(Vec2(lattice.position[k][0], lattice.position[k][1]), kind, lattice.material[k],
+           lattice.zone[k], lattice.wall[k], vol, rho * vol, rho * vol * l0 * l0 / 6.0);
     if (kind == ParticleKind::kSoil) ++s.soil_count;
   }
   s.materials = std::make_unique<MaterialSet>(sc, ps.size());
@@ -53,8 +54,8 @@ std::unique_ptr<SolverState> build_solver_state(const Scene& scene, const geomet
     for (std::size_t i = 0; i < ps.size(); ++i)
       if (const double d = shift(i); d != 0.0) ps.x0[i].y() += d;
   }
-  s.op = std::make_unique<MpsElasticOperator>(ps, s.elastic, re, n0, s.periodic, OperatorForm::kCorrected,
-                                              sc.lattice.n0);
+  s.op = std::make_unique<MpsElasticOperator>(ps, s.elastic, re, n0, s.periodic,
+                                              OperatorForm::kCorrected, sc.lattice.n0);
   if (any_detached) {
     for (std::size_t i = 0; i < ps.size(); ++i) {
       if (const double d = shift(i); d != 0.0) {
@@ -65,8 +66,9 @@ std::unique_ptr<SolverState> build_solver_state(const Scene& scene, const geomet
   }
 
   // Contact between unbonded particles: on, or auto when bonds can be cut or bodies are detached.
-  const bool contact_on = sc.contact.mode == ContactMode::kOn ||
-                          (sc.contact.mode == ContactMode::kAuto && (s.materials->cutting() || any_detached));
+  const bool contact_on =
+      sc.contact.mode == ContactMode::kOn ||
+      (sc.contact.mode == ContactMode::kAuto && (s.materials->cutting() || any_detached));
   if (contact_on) {
     std::vector<double> youngs;
     for (const auto& m : sc.materials) youngs.push_back(m.youngs_modulus);

@@ -18,11 +18,13 @@ void Simulation::observe(Observer& obs, F call) {
   // Observer calls are the output phase of phase_times().
   const auto t0 = std::chrono::steady_clock::now();
   call(obs);
-  state_->times.output += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  state_->times.output +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 StageResult Simulation::run_stage(const StageSpec& stage, Observer* obs) {
-  return stage.type == StageType::kGeostatic ? run_geostatic_stage(stage, obs) : run_timed_stage(stage, obs);
+  return stage.type == StageType::kGeostatic ? run_geostatic_stage(stage, obs)
+                                             : run_timed_stage(stage, obs);
 }
 
 StageResult Simulation::run_geostatic_stage(const StageSpec& stage, Observer* obs) {

@@ -34,7 +34,8 @@ double max_frequency(LatticeType type, double l0, double re, double n0, const El
   for (int it = 0; it < 300; ++it) {
     double norm = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      norm = std::max({norm, std::abs(q[3 * i]), std::abs(q[3 * i + 1]), std::abs(q[3 * i + 2] * l0)});
+      norm =
+          std::max({norm, std::abs(q[3 * i]), std::abs(q[3 * i + 1]), std::abs(q[3 * i + 2] * l0)});
     }
     for (auto& e : q) e /= norm;
     for (std::size_t i = 0; i < n; ++i) {
@@ -58,7 +59,8 @@ double max_frequency(LatticeType type, double l0, double re, double n0, const El
   return std::sqrt(std::max(lambda, 0.0));
 }
 
-TimeStepChoice choose_time_step(const SolverState& s, const std::vector<std::unique_ptr<Component>>& components) {
+TimeStepChoice choose_time_step(const SolverState& s,
+                                const std::vector<std::unique_ptr<Component>>& components) {
   const Scene& scene = s.scene;
   const double l0 = scene.lattice.l0;
   const double re = scene.lattice.re_ratio * l0;
@@ -67,7 +69,8 @@ TimeStepChoice choose_time_step(const SolverState& s, const std::vector<std::uni
   for (std::size_t k = 0; k < s.elastic.size(); ++k) {
     const double rho = scene.materials[k].density;
     cp_max = std::max(cp_max, std::sqrt((s.elastic[k].lambda + 2.0 * s.elastic[k].mu) / rho));
-    omega_max = std::max(omega_max, max_frequency(scene.lattice.type, l0, re, n0, s.elastic[k], rho));
+    omega_max =
+        std::max(omega_max, max_frequency(scene.lattice.type, l0, re, n0, s.elastic[k], rho));
   }
   TimeStepChoice c;
   c.omega_max = omega_max;

@@ -14,11 +14,13 @@ namespace embank::solver {
 /// Highest natural frequency of the lattice operator for one material [rad/s], by power
 /// iteration of M^-1 K (translations and spins) on a free patch: the highest mode is a
 /// particle-scale mode of the interior, so a small patch gives it.
-double max_frequency(LatticeType type, double l0, double re, double n0, const ElasticConstants& m, double density);
+double max_frequency(LatticeType type, double l0, double re, double n0, const ElasticConstants& m,
+                     double density);
 
 /// dt = C l0 / c_P (courant); the undamped scheme's 0.9 (2 / omega_max) (stability) unless
 /// a component replaces it; each component's own bound; the smallest governs, in the order
 /// courant, stability, contact. A fixed scene dt is taken as it is (limit "fixed").
-TimeStepChoice choose_time_step(const SolverState& s, const std::vector<std::unique_ptr<Component>>& components);
+TimeStepChoice choose_time_step(const SolverState& s,
+                                const std::vector<std::unique_ptr<Component>>& components);
 
 }  // namespace embank::solver

@@ -11,7 +11,8 @@ Walls::Walls(const SolverState& s) {
   for (std::size_t k = 0; k < scene.walls.size(); ++k) {
     const MotionSpec& m = scene.walls[k].motion;
     if ((m.type == MotionType::kRecord || m.type == MotionType::kSynthetic) && m.table.empty()) {
-      throw std::logic_error("wall '" + scene.walls[k].name + "': its record or synthetic motion must be "
+      throw std::logic_error("wall '" + scene.walls[k].name +
+                             "': its record or synthetic motion must be "
                              "resolved before the solver is built (seismic::resolve_motions)");
     }
     walls_.emplace_back(m);
@@ -82,7 +83,8 @@ void Walls::begin_stage(SolverState& s, bool continue_clock) {
 }
 
 void Walls::end_geostatic(SolverState&) {
-  base_d_ref_ = reference_ >= 0 ? walls_[static_cast<std::size_t>(reference_)].displacement() : Vec2(Vec2::Zero());
+  base_d_ref_ = reference_ >= 0 ? walls_[static_cast<std::size_t>(reference_)].displacement()
+                                : Vec2(Vec2::Zero());
 }
 
 void Walls::hold(ParticleSet& ps) {
@@ -95,13 +97,15 @@ void Walls::set_path(std::size_t k, std::function<Vec2(double)> path) {
 }
 
 Vec2 Walls::base_velocity() const {
-  return reference_ >= 0 ? walls_[static_cast<std::size_t>(reference_)].velocity() : Vec2(Vec2::Zero());
+  return reference_ >= 0 ? walls_[static_cast<std::size_t>(reference_)].velocity()
+                         : Vec2(Vec2::Zero());
 }
 
 Vec2 Walls::base_displacement(bool at_step_start, double dt) const {
   if (reference_ < 0) return Vec2::Zero();
   const WallDriver& w = walls_[static_cast<std::size_t>(reference_)];
-  return w.displacement() - (at_step_start ? Vec2(dt * w.velocity()) : Vec2(Vec2::Zero())) - base_d_ref_;
+  return w.displacement() - (at_step_start ? Vec2(dt * w.velocity()) : Vec2(Vec2::Zero())) -
+         base_d_ref_;
 }
 
 }  // namespace embank::solver

@@ -134,15 +134,18 @@ TEST(Registration, SceneUsingEverythingRegistersEveryComponentInOrder) {
   const Components r = register_components(*s);
   std::vector<Component*> all;
   for (const auto& k : r.all) all.push_back(k.get());
-  EXPECT_EQ(names(all), (std::vector<std::string>{"walls", "compliant_base", "sides", "damping", "contact",
-                                                  "monitors", "flow_relaxation", "fracture", "energy"}));
+  EXPECT_EQ(names(all),
+            (std::vector<std::string>{"walls", "compliant_base", "sides", "damping", "contact",
+                                      "monitors", "flow_relaxation", "fracture", "energy"}));
   EXPECT_EQ(names(r.joining(kStepStart)), (std::vector<std::string>{"energy"}));
   EXPECT_EQ(names(r.joining(kPreForce)), (std::vector<std::string>{"damping"}));
   EXPECT_EQ(names(r.joining(kPostForce)), (std::vector<std::string>{"contact"}));
   EXPECT_EQ(names(r.joining(kMoveWalls)), (std::vector<std::string>{"walls", "compliant_base"}));
   EXPECT_EQ(names(r.joining(kPreUpdate)), (std::vector<std::string>{"walls", "sides"}));
-  EXPECT_EQ(names(r.joining(kPostUpdate)), (std::vector<std::string>{"walls", "sides", "monitors", "energy"}));
-  EXPECT_EQ(names(r.joining(kEndOfStep)), (std::vector<std::string>{"flow_relaxation", "fracture"}));
+  EXPECT_EQ(names(r.joining(kPostUpdate)),
+            (std::vector<std::string>{"walls", "sides", "monitors", "energy"}));
+  EXPECT_EQ(names(r.joining(kEndOfStep)),
+            (std::vector<std::string>{"flow_relaxation", "fracture"}));
 }
 
 // ---- Walls --------------------------------------------------------------------------------
@@ -175,7 +178,8 @@ TEST(Walls, BookTheWorkOfTheirMotionAndTheDampingLossOnWallParticles) {
   const Vec2 vc = 0.5 * (v_old + v_new);
   const double count = static_cast<double>(walls.particles().size());
   ASSERT_GT(count, 0.0);
-  const double work = -count * c.dt * Vec2(2.5, -0.75).dot(vc), loss = -count * c.dt * Vec2(0.5, 0.25).dot(vc);
+  const double work = -count * c.dt * Vec2(2.5, -0.75).dot(vc),
+               loss = -count * c.dt * Vec2(0.5, 0.25).dot(vc);
   EXPECT_NEAR(c.wall_work, work, 1e-12 * std::abs(work));
   EXPECT_NEAR(s->ledger.damping_loss, loss, 1e-12 * std::abs(loss));
   for (std::size_t i : walls.particles()) {
@@ -388,7 +392,7 @@ TEST(Monitors, AccelerationIsTheVelocityChangeOverTheStep) {
 TEST(FlowRelaxationAndFracture, DoNothingWithoutFlowOrTension) {
   {
     Scene sc = layer();
-    sc.materials[0].cutting = true;          // ignored by an elastic material
+    sc.materials[0].cutting = true;         // ignored by an elastic material
     sc.materials[0].flow_relaxation = 0.5;  // likewise
     auto s = state_of(sc);
     EXPECT_FALSE(s->materials->cutting());
@@ -432,7 +436,8 @@ TEST(Fracture, BooksTheStrainEnergyOfTheBondsItCuts) {
   }
   std::size_t middle = 0;
   for (std::size_t i = 0; i < s->ps.size(); ++i)
-    if (s->ps.is_soil(i) && (s->ps.x0[i] - Vec2(0.0, 1.5)).norm() < (s->ps.x0[middle] - Vec2(0.0, 1.5)).norm())
+    if (s->ps.is_soil(i) &&
+        (s->ps.x0[i] - Vec2(0.0, 1.5)).norm() < (s->ps.x0[middle] - Vec2(0.0, 1.5)).norm())
       middle = i;
   s->materials->state().tensile[middle] = 1;
   const double before = s->op->strain_energy(s->ps, s->materials->state_ptr());
