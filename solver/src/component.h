@@ -30,13 +30,14 @@ namespace embank::solver {
 enum Phase : unsigned {
   kStepStart = 1u << 0,  ///< nothing has moved yet: energies at t_n
   kPreForce = 1u << 1,   ///< before the bond operator: the stiffness damping it applies
-  kPostForce = 1u << 2,  ///< after the bond operator: forces added to it (contact)
+  kPostForce = 1u << 2,  ///< after the bond operator: forces added to it (contact), then
+                         ///< the flowing bonds relaxed
   kMoveWalls = 1u << 3,  ///< walls from n to n + 1
   kPreUpdate =
       1u << 4,  ///< before the soil update: the reference wall's motion, constraints on forces
   kPostUpdate =
       1u << 5,  ///< after the soil update: wall particles, work, monitors, the energy record
-  kEndOfStep = 1u << 6,  ///< after the clock advanced: changes of the bond list
+  kEndOfStep = 1u << 6,  ///< after the clock advanced: bonds cut at the apex
 };
 constexpr int kPhaseCount = 7;
 
@@ -115,6 +116,10 @@ struct StepContext {
   // kMoveWalls / kPreUpdate (Walls): the damping reference wall's velocity at n - 1/2 and
   // n + 1/2 and its acceleration in the step (zero without a reference wall).
   Vec2 ref_v_old = Vec2::Zero(), ref_v_new = Vec2::Zero(), ref_acc = Vec2::Zero();
+
+  // The bond operator: the materials' plastic dissipation after the return maps of this
+  // step, before any post-force change of the bonds (on recording steps).
+  double plastic_dissipation = 0.0;
 
   // The update: kinetic energy at t_n (on recording steps).
   double kinetic = 0.0;

@@ -44,7 +44,7 @@ void EnergyBook::post_update(SolverState& s, StepContext& c) {
   e_.work_walls = 0.5 * (l.work_walls_prev + l.work_walls);
   e_.damping_loss = 0.5 * (l.damping_loss_prev + l.damping_loss);
   e_.local_damping_loss = 0.5 * (l.local_damping_loss_prev + l.local_damping_loss);
-  e_.plastic_loss = s.materials->dissipation() - plastic_at_stage_;
+  e_.plastic_loss = c.plastic_dissipation - plastic_at_stage_;
   for (const Component* k : terms_) k->add_energy(s, e_);
   e_.initial = initial_;
 }

@@ -3,7 +3,7 @@
 // kStepStart (strain energy and work of gravity at t_n, before anything moves) and
 // kPostUpdate, last (the step's wall work into the ledger; on recording steps the
 // EnergyState at t_n: kinetic energy from the update, the ledger's sums centred on t_n,
-// the plastic dissipation of the materials, and each component's own terms, add_energy).
+// the plastic dissipation after the return maps (before relaxation), and each component's own terms, add_energy).
 // Always registered.
 
 #include <vector>

@@ -6,7 +6,7 @@ namespace embank::solver {
 
 FlowRelaxation::FlowRelaxation(const SolverState& s) : x_bonded_(s.ps.x) {}
 
-void FlowRelaxation::end_of_step(SolverState& s, StepContext& c) {
+void FlowRelaxation::post_force(SolverState& s, StepContext& c) {
   const ParticleSet& ps = s.ps;
   const PlasticState& plastic = s.materials->state();
   bool any = false;
@@ -24,7 +24,8 @@ void FlowRelaxation::end_of_step(SolverState& s, StepContext& c) {
       if (plastic.yielding[i]) moved = std::max(moved, (ps.x[i] - x_bonded_[i]).squaredNorm());
     const double l0 = s.scene.lattice.l0;
     if (moved > 0.01 * l0 * l0) {
-      changed = s.op->bond_new_pairs(ps, hook) > 0 || changed;
+      const double min_distance = s.contact ? s.contact->contact_distance() : 0.0;
+      changed = s.op->bond_new_pairs(ps, hook, min_distance) > 0 || changed;
       x_bonded_ = ps.x;
     }
     if (changed && s.contact) s.contact->invalidate();

@@ -2,7 +2,7 @@
 // Bond cutting (scene `cutting`; paper section 3): particles whose return map went to the
 // apex of the yield surface (tension) cut their stretched bonds
 // (MpsElasticOperator::cut_stretched_bonds); the strain energy the model loses with them
-// is booked as the fracture loss. Joins kEndOfStep, after FlowRelaxation. Energy: the
+// is booked as the fracture loss. Joins kEndOfStep. Energy: the
 // fracture loss since the stage start. Registered when some plastic material cuts.
 
 #include "component.h"

@@ -92,7 +92,9 @@ void Simulation::step(bool geostatic, bool record_energy) {
   const double material = s.op->material_seconds() - material_before;
   s.times.plasticity += material;
   s.times.bonds += c.lap() - material;
-  // Post-force: contact between unbonded particles, added to the elastic force.
+  if (record_energy) c.plastic_dissipation = s.materials->dissipation();
+  // Post-force: contact between unbonded particles, added to the elastic force; the
+  // relaxation of flowing bonds, once their forces have acted.
   for (Component* k : joining(kPostForce)) k->post_force(s, c);
   // Walls to n + 1: prescribed motions, then compliant walls.
   for (Component* k : joining(kMoveWalls)) k->move_walls(s, c);
@@ -110,7 +112,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
   ++s.total_steps;
   s.times.update += c.lap();
   if (u.first_bad >= 0) check_state(u.first_bad);
-  // End of step: the bond list changes (relaxation of flowing pairs, cutting).
+  // End of step: bonds cut at the apex.
   for (Component* k : joining(kEndOfStep)) k->end_of_step(s, c);
 }
 

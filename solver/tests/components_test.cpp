@@ -139,13 +139,13 @@ TEST(Registration, SceneUsingEverythingRegistersEveryComponentInOrder) {
                                       "monitors", "flow_relaxation", "fracture", "energy"}));
   EXPECT_EQ(names(r.joining(kStepStart)), (std::vector<std::string>{"energy"}));
   EXPECT_EQ(names(r.joining(kPreForce)), (std::vector<std::string>{"damping"}));
-  EXPECT_EQ(names(r.joining(kPostForce)), (std::vector<std::string>{"contact"}));
+  EXPECT_EQ(names(r.joining(kPostForce)),
+            (std::vector<std::string>{"contact", "flow_relaxation"}));
   EXPECT_EQ(names(r.joining(kMoveWalls)), (std::vector<std::string>{"walls", "compliant_base"}));
   EXPECT_EQ(names(r.joining(kPreUpdate)), (std::vector<std::string>{"walls", "sides"}));
   EXPECT_EQ(names(r.joining(kPostUpdate)),
             (std::vector<std::string>{"walls", "sides", "monitors", "energy"}));
-  EXPECT_EQ(names(r.joining(kEndOfStep)),
-            (std::vector<std::string>{"flow_relaxation", "fracture"}));
+  EXPECT_EQ(names(r.joining(kEndOfStep)), (std::vector<std::string>{"fracture"}));
 }
 
 // ---- Walls --------------------------------------------------------------------------------
@@ -414,7 +414,7 @@ TEST(FlowRelaxationAndFracture, DoNothingWithoutFlowOrTension) {
   FlowRelaxation relax(*s);
   Fracture fracture;
   StepContext c = context(*s);
-  relax.end_of_step(*s, c);
+  relax.post_force(*s, c);
   fracture.end_of_step(*s, c);
   EXPECT_EQ(s->op->bond_count(), bonds);
   EXPECT_EQ(s->bonds_cut, 0u);
