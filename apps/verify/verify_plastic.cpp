@@ -5,12 +5,13 @@
 #include <cmath>
 #include <numbers>
 
-#include "embank/solver/drucker_prager.h"
 #include "embank/core/error.h"
 #include "embank/geometry/build.h"
+#include "embank/seismic/base_motion.h"
 #include "embank/seismic/newmark.h"
 #include "embank/seismic/processing.h"
 #include "embank/seismic/synth.h"
+#include "embank/solver/drucker_prager.h"
 #include "embank/solver/simulation.h"
 #include "embank/solver/strength_reduction.h"
 #include "verify.h"
@@ -603,7 +604,8 @@ std::vector<Row> run_levee_failure(bool quick) {
     std::int64_t steps = 0;
     bool stayed = true;
     try {
-      const geometry::BuiltScene built = geometry::build_scene(s);
+      geometry::BuiltScene built = geometry::build_scene(s);
+      seismic::resolve_motions(built.scene);
       Simulation sim(built.scene, built.lattice);
       BalanceWatch watch;
       for (const solver::StageResult& st : sim.run_stages(&watch)) steps += st.steps;

@@ -1,7 +1,11 @@
-// The scene schema (format_version 1), declared once below, and the conversions between
-// the validated tree and the typed Scene. Everything generic (validation, messages,
-// documentation) lives in schema.cpp; this file adds the checks that need more than one
-// key's declaration: motion table files and the damping reference wall.
+// The scene schema (format_version 1), declared once below: each key with its type,
+// default, range, unit and doc, and the Scene member it fills (Entry::to), so that the
+// validated tree becomes a Scene and a Scene its tree (scene_from_tree, scene_to_json) with
+// no key written a second time. Adding a key is one Entry and one struct member, whose
+// initialiser must be the schema's default (tested). Everything generic (validation,
+// conversion, messages, documentation) lives in schema.cpp; this file adds the checks that
+// need more than one key's declaration: motion table files, the damping reference wall,
+// the section's geometry, stages and detached bodies.
 
 #include "embank/core/scene.h"
 
@@ -128,83 +132,157 @@ E value_of(const std::string& name, const std::array<Named<E>, N>& table) {
   throw std::logic_error("scene: unknown enum name " + name);
 }
 
+// Bindings of the keys that are not one plain member (schema::Entry::to).
+
+/// An enum member, written as its name.
+template <typename S, typename E, std::size_t N>
+schema::Binding named(E S::*member, const std::array<Named<E>, N>& table) {
+  return schema::bind_member(
+      member, [&table](const json& v) { return value_of(v.get<std::string>(), table); },
+      [&table](const E& e) { return json(name_of(e, table)); });
+}
+
+/// A path, written as its string.
+template <typename S>
+schema::Binding path_member(fs::path S::*member) {
+  return schema::bind_member(
+      member, [](const json& v) { return fs::path(v.get<std::string>()); },
+      [](const fs::path& f) { return json(f.string()); });
+}
+
+/// A number or the keyword "auto" (nullopt).
+template <typename S>
+schema::Binding auto_or_number(std::optional<double> S::*member) {
+  return schema::bind_member(
+      member,
+      [](const json& v) {
+        return v.is_number() ? std::optional<double>(v.get<double>()) : std::nullopt;
+      },
+      [](const std::optional<double>& d) { return d ? json(*d) : json("auto"); });
+}
+
+/// A record unit: "file" (the file's own) is the empty string.
+schema::Binding file_or_unit(std::string MotionSpec::*member) {
+  return schema::bind_member(
+      member,
+      [](const json& v) {
+        std::string u = v.get<std::string>();
+        return u == "file" ? std::string() : u;
+      },
+      [](const std::string& u) { return json(u.empty() ? std::string("file") : u); });
+}
+
+/// A member of the CompliantSpec of a wall or base.
+template <typename S>
+schema::Binding compliant(double CompliantSpec::*member) {
+  return schema::bind_object<S>(
+      [member](const json& v, S& o) { o.compliant.*member = v.get<double>(); },
+      [member](const S& o) { return json(o.compliant.*member); });
+}
+
+/// One coordinate of a monitor's position.
+schema::Binding coordinate(std::size_t k) {
+  return schema::bind_object<MonitorSpec>(
+      [k](const json& v, MonitorSpec& m) { m.position[k] = v.get<double>(); },
+      [k](const MonitorSpec& m) { return json(m.position[k]); });
+}
+
 // The declarations. Sections are function-local statics so that they are built in order
 // (a table entry points at its section) and only when first used.
 const Section& scene_schema() {
-  static const Section kMeta{.doc = "Free text describing the scene; copied into results.",
-                             .entries = {
-                                 text("title", "", "short title"),
-                                 text("description", "", "longer description"),
-                             }};
+  static const Section kMeta{
+      .doc = "Free text describing the scene; copied into results.",
+      .entries = {
+          text("title", "", "short title").to(&Scene::title),
+          text("description", "", "longer description").to(&Scene::description),
+      }};
   static const Section kLattice{
       .doc = "Lattice of particle sites that fills bodies and walls.",
       .entries = {
-          real("l0", kRequired, gt(0), "m", "nearest-neighbour spacing of the sites"),
-          real("re_ratio", 2.9, ge(1), "-", "influence radius re as a multiple of l0"),
-          choice("type", "hexagonal", names_of(kLatticeTypes), "arrangement of the sites"),
+          real("l0", kRequired, gt(0), "m", "nearest-neighbour spacing of the sites")
+              .to(&LatticeSpec::l0),
+          real("re_ratio", 2.9, ge(1), "-", "influence radius re as a multiple of l0")
+              .to(&LatticeSpec::re_ratio),
+          choice("type", "hexagonal", names_of(kLatticeTypes), "arrangement of the sites")
+              .to(named(&LatticeSpec::type, kLatticeTypes)),
           choice("n0", "particle", names_of(kNumberDensities),
                  "number density normalising each particle's operators: its own initial one "
                  "(compensates truncated neighbourhoods at free surfaces) or the lattice's "
-                 "interior value"),
+                 "interior value")
+              .to(named(&LatticeSpec::n0, kNumberDensities)),
       }};
   static const Section kDomain{
       .doc =
           "Simulation box. Particles leaving it stop the run; with periodic_x the x extent "
           "is also the period of the lateral boundary.",
       .entries = {
-          real("x_min", kRequired, {}, "m", "left edge"),
-          real("x_max", kRequired, gt("x_min"), "m", "right edge"),
-          real("y_min", kRequired, {}, "m", "bottom edge"),
-          real("y_max", kRequired, gt("y_min"), "m", "top edge"),
-          boolean("periodic_x", false, "periodic boundary between the left and right edges"),
+          real("x_min", kRequired, {}, "m", "left edge").to(&DomainSpec::x_min),
+          real("x_max", kRequired, gt("x_min"), "m", "right edge").to(&DomainSpec::x_max),
+          real("y_min", kRequired, {}, "m", "bottom edge").to(&DomainSpec::y_min),
+          real("y_max", kRequired, gt("y_min"), "m", "top edge").to(&DomainSpec::y_max),
+          boolean("periodic_x", false, "periodic boundary between the left and right edges")
+              .to(&DomainSpec::periodic_x),
       }};
   static const Section kPhysics{
       .doc = "Body forces.",
       .entries = {
-          reals("gravity", 2, {0.0, -9.81}, {}, "m/s2", "gravitational acceleration (x, y)"),
+          reals("gravity", 2, {0.0, -9.81}, {}, "m/s2", "gravitational acceleration (x, y)")
+              .to(&PhysicsSpec::gravity),
       }};
   static const Section kTime{
       .doc = "Time stepping of the dynamic stage.",
       .entries = {
           real("duration", 0.0, ge(0), "s",
-               "length of the dynamic stage when there are no [[stages]] (then it must be 0)"),
+               "length of the dynamic stage when there are no [[stages]] (then it must be 0)")
+              .to(&TimeSpec::duration),
           real_or_keyword("dt", "auto", {"auto"}, gt(0), "s",
-                          "fixed time step, or \"auto\" for dt = courant l0 / c_P"),
+                          "fixed time step, or \"auto\" for dt = courant l0 / c_P")
+              .to(auto_or_number(&TimeSpec::dt)),
           real("courant", 0.2, between(0, true, 1, false), "-",
-               "Courant number C of the automatic time step"),
+               "Courant number C of the automatic time step")
+              .to(&TimeSpec::courant),
       }};
   static const Section kDamping{
       .doc =
           "Rayleigh damping with ratio h at frequencies f1 and f2. The mass-proportional "
           "part acts on the velocity relative to reference_wall.",
       .entries = {
-          real("ratio", 0.0, between(0, false, 1, true), "-", "damping ratio h"),
-          real("f1", 1.0, gt(0), "Hz", "lower frequency of the Rayleigh fit"),
-          real("f2", 10.0, gt("f1"), "Hz", "upper frequency of the Rayleigh fit"),
+          real("ratio", 0.0, between(0, false, 1, true), "-", "damping ratio h")
+              .to(&DampingSpec::ratio),
+          real("f1", 1.0, gt(0), "Hz", "lower frequency of the Rayleigh fit").to(&DampingSpec::f1),
+          real("f2", 10.0, gt("f1"), "Hz", "upper frequency of the Rayleigh fit")
+              .to(&DampingSpec::f2),
           real("cutoff", 0.0, ge(0), "Hz",
                "0: Rayleigh's stiffness-proportional dashpot beta K. Above 0 (at least 3 f2): "
                "that dashpot in series with a spring, a Maxwell element relaxing at this "
                "frequency; it damps like beta K well below it and stiffens instead above, so "
                "the stable step no longer falls like l0^2. alpha and beta are then solved so "
-               "that h is exact at f1 and f2"),
+               "that h is exact at f1 and f2")
+              .to(&DampingSpec::cutoff),
           text("reference_wall", "",
                "wall whose velocity the mass-proportional part is relative to; empty: the "
                "only moving wall, or absolute velocity when no wall moves")
-              .set_reference("walls"),
+              .set_reference("walls")
+              .to(&DampingSpec::reference_wall),
       }};
   static const Section kGeostatic{
       .doc =
           "Optional gravity stage with local (Cundall) damping, run until both tolerances "
           "are met; displacements are then reset to zero.",
       .entries = {
-          boolean("enabled", false, "run the geostatic stage before the dynamic one"),
+          boolean("enabled", false, "run the geostatic stage before the dynamic one")
+              .to(&GeostaticSpec::enabled),
           real("local_damping", 0.8, between(0, true, 1, true), "-",
-               "Cundall's local damping coefficient alpha"),
+               "Cundall's local damping coefficient alpha")
+              .to(&GeostaticSpec::local_damping),
           real("force_tolerance", 1e-5, gt(0), "-",
-               "max |unbalanced force| / mean |m g| at convergence"),
+               "max |unbalanced force| / mean |m g| at convergence")
+              .to(&GeostaticSpec::force_tolerance),
           real("kinetic_tolerance", 1e-10, gt(0), "-",
-               "kinetic energy / |work of gravity| at convergence"),
-          integer("max_steps", 200000, ge(1), "-", "step limit of the geostatic stage"),
+               "kinetic energy / |work of gravity| at convergence")
+              .to(&GeostaticSpec::kinetic_tolerance),
+          integer("max_steps", 200000, ge(1), "-", "step limit of the geostatic stage")
+              .to(&GeostaticSpec::max_steps),
       }};
   static const Section kStage{
       .doc =
@@ -212,24 +290,32 @@ const Section& scene_schema() {
           "stage (when enabled) then a dynamic stage of time.duration; with them, "
           "geostatic.enabled must be false and time.duration 0. Time restarts at 0 at the "
           "first dynamic stage and runs on through later dynamic and settle stages.",
-      .entries = {
-          choice("type", kRequired, names_of(kStageTypes),
-                 "geostatic: gravity with local damping to equilibrium, displacements reset; "
-                 "dynamic: the walls' motions with Rayleigh damping; settle: no input until "
-                 "the motion dies out"),
-          real("local_damping", 0.8, between(0, true, 1, true), "-",
-               "Cundall's local damping coefficient alpha (geostatic)"),
-          real("force_tolerance", 1e-5, gt(0), "-",
-               "max |unbalanced force| / mean |m g| at convergence (geostatic)"),
-          real("kinetic_tolerance", 1e-10, gt(0), "-",
-               "kinetic energy / |work of gravity| at convergence (geostatic)"),
-          integer("max_steps", 200000, ge(1), "-", "step limit (geostatic)"),
-          real("duration", kRequired, gt(0), "s",
-               "length (dynamic) or time limit (settle) of the stage"),
-          real("velocity_tolerance", 1e-3, gt(0), "m/s",
-               "settle ends when no soil particle moves faster than this relative to the "
-               "base (checked every 25 steps)"),
-      },
+      .entries =
+          {
+              choice("type", kRequired, names_of(kStageTypes),
+                     "geostatic: gravity with local damping to equilibrium, displacements reset; "
+                     "dynamic: the walls' motions with Rayleigh damping; settle: no input until "
+                     "the motion dies out")
+                  .to(named(&StageSpec::type, kStageTypes)),
+              real("local_damping", 0.8, between(0, true, 1, true), "-",
+                   "Cundall's local damping coefficient alpha (geostatic)")
+                  .to(&StageSpec::local_damping),
+              real("force_tolerance", 1e-5, gt(0), "-",
+                   "max |unbalanced force| / mean |m g| at convergence (geostatic)")
+                  .to(&StageSpec::force_tolerance),
+              real("kinetic_tolerance", 1e-10, gt(0), "-",
+                   "kinetic energy / |work of gravity| at convergence (geostatic)")
+                  .to(&StageSpec::kinetic_tolerance),
+              integer("max_steps", 200000, ge(1), "-", "step limit (geostatic)")
+                  .to(&StageSpec::max_steps),
+              real("duration", kRequired, gt(0), "s",
+                   "length (dynamic) or time limit (settle) of the stage")
+                  .to(&StageSpec::duration),
+              real("velocity_tolerance", 1e-3, gt(0), "m/s",
+                   "settle ends when no soil particle moves faster than this relative to the "
+                   "base (checked every 25 steps)")
+                  .to(&StageSpec::velocity_tolerance),
+          },
       .discriminator = "type",
       .variants = {
           {.value = "geostatic",
@@ -249,36 +335,55 @@ const Section& scene_schema() {
       .doc = "What the results file records.",
       .entries = {
           real("snapshot_interval", 0.0, ge(0), "s",
-               "time between particle snapshots; 0: first and last state only"),
-          real("history_interval", 0.0, ge(0), "s", "time between monitor samples; 0: every step"),
+               "time between particle snapshots; 0: first and last state only")
+              .to(&OutputSpec::snapshot_interval),
+          real("history_interval", 0.0, ge(0), "s", "time between monitor samples; 0: every step")
+              .to(&OutputSpec::history_interval),
       }};
   static const Section kMaterial{
       .doc = "Material models, referred to by name from bodies and walls. At least one.",
-      .entries = {
-          text("name", kRequired, "name used by bodies and walls").set_unique(),
-          choice("model", "linear_elastic", {"linear_elastic", "drucker_prager"}, "material model"),
-          real("E", kRequired, gt(0), "Pa", "Young's modulus"),
-          real("nu", kRequired, between(-1, true, 0.5, true), "-", "Poisson's ratio"),
-          real("density", kRequired, gt(0), "kg/m3", "mass density"),
-          real("c", 0.0, ge(0), "Pa", "cohesion (drucker_prager)"),
-          real("phi", 0.0, between(0, false, 90, true), "deg", "friction angle (drucker_prager)"),
-          real("psi", 0.0, ge(0), "deg", "dilatancy angle, 0 <= psi <= phi (drucker_prager)"),
-          choice("fit", "plane_strain", names_of(kYieldFits),
-                 "how the Drucker-Prager cone matches Mohr-Coulomb (validation.md item 6)"),
-          boolean("cutting", true,
+      .entries =
+          {
+              text("name", kRequired, "name used by bodies and walls")
+                  .set_unique()
+                  .to(&MaterialSpec::name),
+              choice("model", "linear_elastic", {"linear_elastic", "drucker_prager"},
+                     "material model")
+                  .to(&MaterialSpec::model),
+              real("E", kRequired, gt(0), "Pa", "Young's modulus")
+                  .to(&MaterialSpec::youngs_modulus),
+              real("nu", kRequired, between(-1, true, 0.5, true), "-", "Poisson's ratio")
+                  .to(&MaterialSpec::poisson_ratio),
+              real("density", kRequired, gt(0), "kg/m3", "mass density").to(&MaterialSpec::density),
+              real("c", 0.0, ge(0), "Pa", "cohesion (drucker_prager)").to(&MaterialSpec::cohesion),
+              real("phi", 0.0, between(0, false, 90, true), "deg",
+                   "friction angle (drucker_prager)")
+                  .to(&MaterialSpec::friction_angle),
+              real("psi", 0.0, ge(0), "deg", "dilatancy angle, 0 <= psi <= phi (drucker_prager)")
+                  .to(&MaterialSpec::dilatancy_angle),
+              choice("fit", "plane_strain", names_of(kYieldFits),
+                     "how the Drucker-Prager cone matches Mohr-Coulomb (validation.md item 6)")
+                  .to(named(&MaterialSpec::fit, kYieldFits)),
+              boolean(
+                  "cutting", true,
                   "cut bonds for good on tensile failure, and bonds of pairs in plastic flow that "
-                  "moved apart beyond re (drucker_prager); contact takes over"),
-          real("network_share", 0.01, between(0, true, 1, false), "-",
-               "share s of the bond network's stiffness kept in the modes the particle strain "
-               "does not see (drucker_prager; docs/formulation.md): small values let shear "
-               "bands form; 1 keeps the whole network there, which locks them while the network "
-               "remembers its deformation (flow_relaxation = 0)"),
-          real("flow_relaxation", 0.0, between(0, false, 1, false), "-",
-               "share of its deformation that a bond of a pair in plastic flow forgets each step "
-               "(drucker_prager; docs/formulation.md, \"Plastic flow\"): 1 makes plastic flow "
-               "permanent (no elastic memory in the network, new neighbours bonded); 0, the "
-               "default, is the fixed bond network, which springs back at large slip"),
-      },
+                  "moved apart beyond re (drucker_prager); contact takes over")
+                  .to(&MaterialSpec::cutting),
+              real(
+                  "network_share", 0.01, between(0, true, 1, false), "-",
+                  "share s of the bond network's stiffness kept in the modes the particle strain "
+                  "does not see (drucker_prager; docs/formulation.md): small values let shear "
+                  "bands form; 1 keeps the whole network there, which locks them while the network "
+                  "remembers its deformation (flow_relaxation = 0)")
+                  .to(&MaterialSpec::network_share),
+              real("flow_relaxation", 0.0, between(0, false, 1, false), "-",
+                   "share of its deformation that a bond of a pair in plastic flow forgets each "
+                   "step "
+                   "(drucker_prager; docs/formulation.md, \"Plastic flow\"): 1 makes plastic flow "
+                   "permanent (no elastic memory in the network, new neighbours bonded); 0, the "
+                   "default, is the fixed bond network, which springs back at large slip")
+                  .to(&MaterialSpec::flow_relaxation),
+          },
       .discriminator = "model",
       .variants = {
           {.value = "linear_elastic",
@@ -304,12 +409,18 @@ const Section& scene_schema() {
           "spring and dashpot, tangential spring with Coulomb friction, also against walls.",
       .entries = {
           choice("mode", "auto", names_of(kContactModes),
-                 "auto: on when some drucker_prager material can cut bonds; on; off"),
-          real("stiffness_factor", 1.0, gt(0), "-", "normal stiffness k_n = factor x E of the pair"),
-          real("tangential_ratio", 0.5, gt(0), "-", "k_t / k_n"),
-          real("restitution", 0.5, between(0, true, 1, false), "-", "normal coefficient of restitution"),
-          real("friction_angle", 30.0, between(0, false, 90, true), "deg", "Coulomb friction angle"),
-          real("distance_ratio", 1.0, gt(0), "-", "contact distance / l0"),
+                 "auto: on when some drucker_prager material can cut bonds; on; off")
+              .to(named(&ContactSpec::mode, kContactModes)),
+          real("stiffness_factor", 1.0, gt(0), "-", "normal stiffness k_n = factor x E of the pair")
+              .to(&ContactSpec::stiffness_factor),
+          real("tangential_ratio", 0.5, gt(0), "-", "k_t / k_n").to(&ContactSpec::tangential_ratio),
+          real("restitution", 0.5, between(0, true, 1, false), "-",
+               "normal coefficient of restitution")
+              .to(&ContactSpec::restitution),
+          real("friction_angle", 30.0, between(0, false, 90, true), "deg", "Coulomb friction angle")
+              .to(&ContactSpec::friction_angle),
+          real("distance_ratio", 1.0, gt(0), "-", "contact distance / l0")
+              .to(&ContactSpec::distance_ratio),
       }};
   static const Section kBody{
       .doc =
@@ -317,15 +428,18 @@ const Section& scene_schema() {
           "[y_min, y_max). At least one, unless [geometry] gives a section or a file (then "
           "none).",
       .entries = {
-          text("name", kRequired, "name of the body").set_unique(),
-          text("material", kRequired, "material of the body").set_reference("materials"),
-          real("x_min", kRequired, {}, "m", "left edge"),
-          real("x_max", kRequired, gt("x_min"), "m", "right edge"),
-          real("y_min", kRequired, {}, "m", "bottom edge"),
-          real("y_max", kRequired, gt("y_min"), "m", "top edge"),
+          text("name", kRequired, "name of the body").set_unique().to(&BodySpec::name),
+          text("material", kRequired, "material of the body")
+              .set_reference("materials")
+              .to(&BodySpec::material),
+          real("x_min", kRequired, {}, "m", "left edge").to(&BodySpec::x_min),
+          real("x_max", kRequired, gt("x_min"), "m", "right edge").to(&BodySpec::x_max),
+          real("y_min", kRequired, {}, "m", "bottom edge").to(&BodySpec::y_min),
+          real("y_max", kRequired, gt("y_min"), "m", "top edge").to(&BodySpec::y_max),
           boolean("detached", false,
                   "no bonds to other bodies and walls: touches them by contact only (contact "
-                  "mode auto then turns contact on; \"off\" is an error)"),
+                  "mode auto then turns contact on; \"off\" is an error)")
+              .to(&BodySpec::detached),
       }};
   static const Section kMotion{
       .doc =
@@ -334,37 +448,52 @@ const Section& scene_schema() {
           "`[walls.motion]` sub-table.",
       .entries =
           {
-              choice("type", "fixed", names_of(kMotionTypes), "time function of the motion"),
+              choice("type", "fixed", names_of(kMotionTypes), "time function of the motion")
+                  .to(named(&MotionSpec::type, kMotionTypes)),
               choice("quantity", "acceleration", names_of(kMotionQuantities),
-                     "what the time function prescribes"),
+                     "what the time function prescribes")
+                  .to(named(&MotionSpec::quantity, kMotionQuantities)),
               reals("direction", 2, {1.0, 0.0}, {}, "-",
                     "direction of translation (x, y); normalised to unit length")
-                  .set_nonzero(),
-              real("amplitude", 0.0, {}, "m/s2, m/s or m", "amplitude A, in the unit of quantity"),
-              real("frequency", kRequired, gt(0), "Hz", "frequency f (ricker: peak; sweep: start)"),
-              real("t0", 0.0, {}, "s", "delay"),
-              real("f_end", kRequired, gt(0), "Hz", "end frequency of the sweep"),
-              real("duration", 0.0, ge(0), "s", "length of the signal"),
+                  .set_nonzero()
+                  .to(&MotionSpec::direction),
+              real("amplitude", 0.0, {}, "m/s2, m/s or m", "amplitude A, in the unit of quantity")
+                  .to(&MotionSpec::amplitude),
+              real("frequency", kRequired, gt(0), "Hz", "frequency f (ricker: peak; sweep: start)")
+                  .to(&MotionSpec::frequency),
+              real("t0", 0.0, {}, "s", "delay").to(&MotionSpec::t0),
+              real("f_end", kRequired, gt(0), "Hz", "end frequency of the sweep")
+                  .to(&MotionSpec::f_end),
+              real("duration", 0.0, ge(0), "s", "length of the signal").to(&MotionSpec::duration),
               text("file", kRequired,
                    "table: (time [s], value) rows; record: the accelerogram; relative to the "
-                   "scene file's folder"),
+                   "scene file's folder")
+                  .to(path_member(&MotionSpec::file)),
               text("format", "auto",
-                   "record reader: auto (sniffed), peer-at2, knet, cosmos-v2, usgs-smc, text, csv"),
+                   "record reader: auto (sniffed), peer-at2, knet, cosmos-v2, usgs-smc, text, csv")
+                  .to(&MotionSpec::format),
               text("component", "",
                    "record component: K-NET sibling extension, COSMOS channel or text column; "
-                   "empty: the file's own"),
+                   "empty: the file's own")
+                  .to(&MotionSpec::component),
               choice("unit", "file", {"file", "g", "gal", "m/s2"},
-                     "record unit: as the file states, or this one (text files state none)"),
+                     "record unit: as the file states, or this one (text files state none)")
+                  .to(file_or_unit(&MotionSpec::unit)),
               text("processing", "baseline:1 taper:0.05 bandpass:0.1:25",
                    "record processing steps separated by spaces, in the grammar of `embank "
-                   "record process` (docs/seismic-records.md); \"\" : none"),
+                   "record process` (docs/seismic-records.md); \"\" : none")
+                  .to(&MotionSpec::processing),
               boolean("allow_drift", false,
-                      "accept a processed record whose final velocity exceeds 1 % of its PGV"),
+                      "accept a processed record whose final velocity exceeds 1 % of its PGV")
+                  .to(&MotionSpec::allow_drift),
               real("pga_g", 0.0, ge(0), "g",
-                   "target peak ground acceleration (record: 0 keeps the recorded one)"),
-              integer("seed", 1, ge(0), "-", "seed of the synthetic record"),
-              real("ground_frequency", 2.5, gt(0), "Hz", "Kanai-Tajimi ground frequency f_g"),
-              real("ground_damping", 0.6, gt(0), "-", "Kanai-Tajimi ground damping ratio"),
+                   "target peak ground acceleration (record: 0 keeps the recorded one)")
+                  .to(&MotionSpec::pga_g),
+              integer("seed", 1, ge(0), "-", "seed of the synthetic record").to(&MotionSpec::seed),
+              real("ground_frequency", 2.5, gt(0), "Hz", "Kanai-Tajimi ground frequency f_g")
+                  .to(&MotionSpec::ground_frequency),
+              real("ground_damping", 0.6, gt(0), "-", "Kanai-Tajimi ground damping ratio")
+                  .to(&MotionSpec::ground_damping),
           },
       .discriminator = "type",
       .variants = {
@@ -426,94 +555,124 @@ const Section& scene_schema() {
           "Rectangles filled with wall particles (same lattice as the soil) that move "
           "rigidly.",
       .entries = {
-          text("name", kRequired, "name of the wall").set_unique(),
+          text("name", kRequired, "name of the wall").set_unique().to(&WallSpec::name),
           text("material", kRequired, "elastic constants of the wall particles' bonds")
-              .set_reference("materials"),
-          real("x_min", kRequired, {}, "m", "left edge"),
-          real("x_max", kRequired, gt("x_min"), "m", "right edge"),
-          real("y_min", kRequired, {}, "m", "bottom edge"),
-          real("y_max", kRequired, gt("y_min"), "m", "top edge"),
-          schema::table("motion", kMotion, "prescribed motion; absent: fixed"),
+              .set_reference("materials")
+              .to(&WallSpec::material),
+          real("x_min", kRequired, {}, "m", "left edge").to(&WallSpec::x_min),
+          real("x_max", kRequired, gt("x_min"), "m", "right edge").to(&WallSpec::x_max),
+          real("y_min", kRequired, {}, "m", "bottom edge").to(&WallSpec::y_min),
+          real("y_max", kRequired, gt("y_min"), "m", "top edge").to(&WallSpec::y_max),
+          schema::table("motion", kMotion, "prescribed motion; absent: fixed")
+              .to(&WallSpec::motion),
           real("halfspace_vs", 0.0, ge(0), "m/s",
                "compliant base: shear-wave speed of the half-space under the wall; > 0 makes "
                "the wall move in x under the soil's force and a Lysmer-Kuhlemeyer dashpot, "
-               "driven by its motion as an outcrop motion (2 rho Vs v_incident); 0: rigid"),
+               "driven by its motion as an outcrop motion (2 rho Vs v_incident); 0: rigid")
+              .to(compliant<WallSpec>(&CompliantSpec::halfspace_vs)),
           real("halfspace_density", 0.0, ge(0), "kg/m3",
-               "compliant base: density of the half-space; 0: the wall material's"),
+               "compliant base: density of the half-space; 0: the wall material's")
+              .to(compliant<WallSpec>(&CompliantSpec::halfspace_density)),
       }};
   static const Section kMonitor{
       .doc = "Points whose history is recorded; each snaps to the nearest soil particle.",
       .entries = {
-          text("name", kRequired, "name of the monitor").set_unique(),
-          real("x", kRequired, {}, "m", "x coordinate"),
-          real("y", kRequired, {}, "m", "y coordinate"),
+          text("name", kRequired, "name of the monitor").set_unique().to(&MonitorSpec::name),
+          real("x", kRequired, {}, "m", "x coordinate").to(coordinate(0)),
+          real("y", kRequired, {}, "m", "y coordinate").to(coordinate(1)),
       }};
   // [criteria]: the performance check of `embank analyse` / the report (postproc).
   static const Section kMonitorLimit{
-      .doc = "An allowable residual displacement at a monitor (a [[monitors]] name or a "
-             "section's named point, e.g. crest_center).",
+      .doc =
+          "An allowable residual displacement at a monitor (a [[monitors]] name or a "
+          "section's named point, e.g. crest_center).",
       .entries = {
-          text("name", kRequired, "name of the monitor").set_unique(),
+          text("name", kRequired, "name of the monitor").set_unique().to(&MonitorLimitSpec::name),
           real("total", kRequired, gt(0), "m",
-               "allowable residual total displacement relative to the base"),
+               "allowable residual total displacement relative to the base")
+              .to(&MonitorLimitSpec::total),
       }};
   static const Section kCriteria{
-      .doc = "Performance criteria checked against the residual displacements of a run "
-             "(docs/results-format.md, post-processing). A limit of 0 is not checked.",
+      .doc =
+          "Performance criteria checked against the residual displacements of a run "
+          "(docs/results-format.md, post-processing). A limit of 0 is not checked.",
       .entries = {
           real("crest_settlement", 0.0, ge(0), "m",
                "allowable crest settlement (mean over the crest surface particles, positive "
-               "down); 0: not checked"),
+               "down); 0: not checked")
+              .to(&CriteriaSpec::crest_settlement),
           real("lateral_displacement", 0.0, ge(0), "m",
                "allowable residual horizontal displacement |ux| of the crest, crest centre and "
-               "slope surfaces (group means); 0: not checked"),
-          tables("monitors", kMonitorLimit, 0, "allowable displacements at monitors"),
+               "slope surfaces (group means); 0: not checked")
+              .to(&CriteriaSpec::lateral_displacement),
+          tables("monitors", kMonitorLimit, 0, "allowable displacements at monitors")
+              .to(&CriteriaSpec::monitors),
       }};
   // [geometry]: a section instead of rectangles (docs/geometry.md). The cross checks that
   // need more than one key are in check_geometry().
   static const Section kBerm{
       .doc = "Horizontal benches interrupting a slope of the section.",
       .entries = {
-          choice("side", "both", names_of(kBermSides), "slope(s) the berm is on"),
+          choice("side", "both", names_of(kBermSides), "slope(s) the berm is on")
+              .to(named(&BermSpec::side, kBermSides)),
           real("height", kRequired, gt(0), "m",
-               "height of the bench above the toe level; below the crest"),
-          real("width", kRequired, gt(0), "m", "horizontal width of the bench"),
+               "height of the bench above the toe level; below the crest")
+              .to(&BermSpec::height),
+          real("width", kRequired, gt(0), "m", "horizontal width of the bench")
+              .to(&BermSpec::width),
       }};
   static const Section kLayer{
       .doc =
           "Foundation layers under the embankment, spanning the whole section, from the top "
           "down. None: the base is at the toe level.",
       .entries = {
-          text("name", kRequired, "zone name of the layer").set_unique(),
-          text("material", kRequired, "material of the layer").set_reference("materials"),
-          real("thickness", kRequired, gt(0), "m", "thickness of the layer"),
+          text("name", kRequired, "zone name of the layer").set_unique().to(&LayerSpec::name),
+          text("material", kRequired, "material of the layer")
+              .set_reference("materials")
+              .to(&LayerSpec::material),
+          real("thickness", kRequired, gt(0), "m", "thickness of the layer")
+              .to(&LayerSpec::thickness),
       }};
   static const Section kSection{
       .doc =
           "Parametric embankment section. Coordinates: x = 0 at the crest centre, y = 0 at the "
           "toe level, crest at y = height, foundation below y = 0.",
       .entries = {
-          real("crest_width", kRequired, gt(0), "m", "width of the crest"),
-          real("height", kRequired, gt(0), "m", "height of the crest above the toe level"),
+          real("crest_width", kRequired, gt(0), "m", "width of the crest")
+              .to(&SectionSpec::crest_width),
+          real("height", kRequired, gt(0), "m", "height of the crest above the toe level")
+              .to(&SectionSpec::height),
           real("slope_left", kRequired, ge(0), "-",
-               "left slope gradient 1:n as n (horizontal per vertical); 0: vertical face"),
-          real("slope_right", kRequired, ge(0), "-", "right slope gradient 1:n as n"),
+               "left slope gradient 1:n as n (horizontal per vertical); 0: vertical face")
+              .to(&SectionSpec::slope_left),
+          real("slope_right", kRequired, ge(0), "-", "right slope gradient 1:n as n")
+              .to(&SectionSpec::slope_right),
           real("margin_left", 0.0, ge(0), "m",
-               "ground beyond the left toe (needs a foundation layer)"),
+               "ground beyond the left toe (needs a foundation layer)")
+              .to(&SectionSpec::margin_left),
           real("margin_right", 0.0, ge(0), "m",
-               "ground beyond the right toe (needs a foundation layer)"),
-          text("zone", "embankment", "zone name of the embankment body, berms included"),
-          text("material", kRequired, "material of the embankment body").set_reference("materials"),
-          tables("berms", kBerm, 0, "benches on the slopes"),
-          tables("foundation", kLayer, 0, "foundation layers, top to bottom"),
+               "ground beyond the right toe (needs a foundation layer)")
+              .to(&SectionSpec::margin_right),
+          text("zone", "embankment", "zone name of the embankment body, berms included")
+              .to(&SectionSpec::zone),
+          text("material", kRequired, "material of the embankment body")
+              .set_reference("materials")
+              .to(&SectionSpec::material),
+          tables("berms", kBerm, 0, "benches on the slopes").to(&SectionSpec::berms),
+          tables("foundation", kLayer, 0, "foundation layers, top to bottom")
+              .to(&SectionSpec::foundation),
       }};
   static const Section kZone{
       .doc =
           "Material of each zone of the imported file: one entry per physical surface, named "
           "as in the file. Their order is the zone order of the results.",
       .entries = {
-          text("name", kRequired, "name of a physical surface of the file").set_unique(),
-          text("material", kRequired, "material of the zone").set_reference("materials"),
+          text("name", kRequired, "name of a physical surface of the file")
+              .set_unique()
+              .to(&ZoneSpec::name),
+          text("material", kRequired, "material of the zone")
+              .set_reference("materials")
+              .to(&ZoneSpec::material),
       }};
   static const Section kBase{
       .doc =
@@ -523,14 +682,18 @@ const Section& scene_schema() {
           text("material", "",
                "material of the wall particles' bonds; empty: each wall particle takes the "
                "material of the zone across the boundary segment it was built from")
-              .set_reference("materials"),
-          schema::table("motion", kMotion, "prescribed motion of the base; absent: fixed"),
+              .set_reference("materials")
+              .to(&BaseSpec::material),
+          schema::table("motion", kMotion, "prescribed motion of the base; absent: fixed")
+              .to(&BaseSpec::motion),
           real("halfspace_vs", 0.0, ge(0), "m/s",
                "compliant base: shear-wave speed of the half-space under the wall; > 0 makes "
                "the wall move in x under the soil's force and a Lysmer-Kuhlemeyer dashpot, "
-               "driven by its motion as an outcrop motion (2 rho Vs v_incident); 0: rigid"),
+               "driven by its motion as an outcrop motion (2 rho Vs v_incident); 0: rigid")
+              .to(compliant<BaseSpec>(&CompliantSpec::halfspace_vs)),
           real("halfspace_density", 0.0, ge(0), "kg/m3",
-               "compliant base: density of the half-space; 0: the wall material's"),
+               "compliant base: density of the half-space; 0: the wall material's")
+              .to(compliant<BaseSpec>(&CompliantSpec::halfspace_density)),
       }};
   static const Section kSide{
       .doc =
@@ -545,11 +708,13 @@ const Section& scene_schema() {
           "outermost particles of each row on the left and on the right share one horizontal "
           "velocity (tied side columns). See docs/boundaries.md.",
       .entries = {
-          choice("type", "free", names_of(kSideBoundaries), "boundary condition of the side"),
+          choice("type", "free", names_of(kSideBoundaries), "boundary condition of the side")
+              .to(named(&SideSpec::type, kSideBoundaries)),
           text("material", "",
                "material of the side wall's bonds; empty: each wall particle takes the "
                "material of the zone across the boundary segment it was built from")
-              .set_reference("materials"),
+              .set_reference("materials")
+              .to(&SideSpec::material),
       }};
   static const Section kGeometry{
       .doc =
@@ -557,20 +722,25 @@ const Section& scene_schema() {
           "parametric embankment section, or the user's gmsh file. With a section or a file, "
           "[[bodies]] must be empty; [[walls]] add rigid rectangles and [[monitors]] add "
           "points to the section's named points. See docs/geometry.md.",
-      .entries = {
-          choice("source", "rectangles", names_of(kGeometrySources),
-                 "rectangles: [[bodies]] and [[walls]]; section: [geometry.section]; file: a "
-                 ".geo or .msh file"),
-          schema::table("section", kSection, "the parametric section"),
-          text("file", kRequired,
-               ".geo or .msh (gmsh 4) file whose physical surfaces are the zones and whose "
-               "physical curves (base, left, right, surface) and points name boundaries and "
-               "monitors; relative to the scene file's folder"),
-          tables("zones", kZone, 0, "material of each zone of the file (at least one)"),
-          schema::table("base", kBase, "the base wall"),
-          schema::table("left", kSide, "the left side"),
-          schema::table("right", kSide, "the right side"),
-      },
+      .entries =
+          {
+              choice("source", "rectangles", names_of(kGeometrySources),
+                     "rectangles: [[bodies]] and [[walls]]; section: [geometry.section]; file: a "
+                     ".geo or .msh file")
+                  .to(named(&GeometrySpec::source, kGeometrySources)),
+              schema::table("section", kSection, "the parametric section")
+                  .to(&GeometrySpec::section),
+              text("file", kRequired,
+                   ".geo or .msh (gmsh 4) file whose physical surfaces are the zones and whose "
+                   "physical curves (base, left, right, surface) and points name boundaries and "
+                   "monitors; relative to the scene file's folder")
+                  .to(path_member(&GeometrySpec::file)),
+              tables("zones", kZone, 0, "material of each zone of the file (at least one)")
+                  .to(&GeometrySpec::zones),
+              schema::table("base", kBase, "the base wall").to(&GeometrySpec::base),
+              schema::table("left", kSide, "the left side").to(&GeometrySpec::left),
+              schema::table("right", kSide, "the right side").to(&GeometrySpec::right),
+          },
       .discriminator = "source",
       .variants = {
           {.value = "rectangles", .doc = "the [[bodies]] and [[walls]] rectangles", .keys = {}},
@@ -588,30 +758,32 @@ const Section& scene_schema() {
   static const Section kRoot{
       .doc = "Keys outside any table.",
       .entries = {
-          integer("format_version", kRequired, exactly(1), "", "version of this format").set_gate(),
-          schema::table("meta", kMeta, "title and description"),
-          schema::table("lattice", kLattice, "particle lattice"),
-          schema::table("domain", kDomain, "simulation box"),
-          schema::table("physics", kPhysics, "body forces"),
-          schema::table("time", kTime, "time stepping"),
-          schema::table("damping", kDamping, "Rayleigh damping"),
-          schema::table("geostatic", kGeostatic, "geostatic stage"),
-          tables("stages", kStage, 0, "stages of the run (geostatic, dynamic, settle)"),
-          schema::table("output", kOutput, "results sampling"),
-          table("contact", kContact, "DEM contact"),
-          tables("materials", kMaterial, 1, "materials"),
+          integer("format_version", kRequired, exactly(1), "", "version of this format")
+              .set_gate()
+              .to(&Scene::format_version),
+          schema::table("meta", kMeta, "title and description").to_enclosing<Scene>(),
+          schema::table("lattice", kLattice, "particle lattice").to(&Scene::lattice),
+          schema::table("domain", kDomain, "simulation box").to(&Scene::domain),
+          schema::table("physics", kPhysics, "body forces").to(&Scene::physics),
+          schema::table("time", kTime, "time stepping").to(&Scene::time),
+          schema::table("damping", kDamping, "Rayleigh damping").to(&Scene::damping),
+          schema::table("geostatic", kGeostatic, "geostatic stage").to(&Scene::geostatic),
+          tables("stages", kStage, 0, "stages of the run (geostatic, dynamic, settle)")
+              .to(&Scene::stages),
+          schema::table("output", kOutput, "results sampling").to(&Scene::output),
+          table("contact", kContact, "DEM contact").to(&Scene::contact),
+          tables("materials", kMaterial, 1, "materials").to(&Scene::materials),
           tables("bodies", kBody, 0,
-                 "soil bodies; at least one unless [geometry] gives a section or a file"),
-          tables("walls", kWall, 0, "rigid moving walls"),
-          tables("monitors", kMonitor, 0, "history points"),
-          schema::table("geometry", kGeometry, "embankment section or gmsh file"),
-          schema::table("criteria", kCriteria, "performance criteria (post-processing)"),
+                 "soil bodies; at least one unless [geometry] gives a section or a file")
+              .to(&Scene::bodies),
+          tables("walls", kWall, 0, "rigid moving walls").to(&Scene::walls),
+          tables("monitors", kMonitor, 0, "history points").to(&Scene::monitors),
+          schema::table("geometry", kGeometry, "embankment section or gmsh file")
+              .to(&Scene::geometry),
+          schema::table("criteria", kCriteria, "performance criteria (post-processing)")
+              .to(&Scene::criteria),
       }};
   return kRoot;
-}
-
-const Section& motion_section() {
-  return *scene_schema().find("walls")->section->find("motion")->section;
 }
 
 std::string format_number(double v) {
@@ -623,165 +795,6 @@ std::string format_number(double v) {
 std::string wall_motion_path(std::size_t i) { return "walls[" + std::to_string(i) + "].motion"; }
 constexpr const char* kBaseMotionPath = "geometry.base.motion";
 
-// ---- Scene <-> tree -------------------------------------------------------------------------
-
-json motion_to_json(const MotionSpec& m) {
-  const json all = {
-      {"type", name_of(m.type, kMotionTypes)},
-      {"quantity", name_of(m.quantity, kMotionQuantities)},
-      {"direction", m.direction},
-      {"amplitude", m.amplitude},
-      {"frequency", m.frequency},
-      {"t0", m.t0},
-      {"f_end", m.f_end},
-      {"duration", m.duration},
-      {"file", m.file.string()},
-      {"format", m.format},
-      {"component", m.component},
-      {"unit", m.unit.empty() ? std::string("file") : m.unit},
-      {"processing", m.processing},
-      {"allow_drift", m.allow_drift},
-      {"pga_g", m.pga_g},
-      {"seed", m.seed},
-      {"ground_frequency", m.ground_frequency},
-      {"ground_damping", m.ground_damping},
-  };
-  // Only the keys of the motion type: the others would be errors when read back.
-  json out = {{"type", all.at("type")}};
-  for (const auto& k : motion_section().variant(all.at("type").get<std::string>())->keys) {
-    out[k.key] = all.at(k.key);
-  }
-  return out;
-}
-
-json rectangle_to_json(const std::string& name, const std::string& material, double x_min,
-                       double x_max, double y_min, double y_max) {
-  return {{"name", name},   {"material", material}, {"x_min", x_min},
-          {"x_max", x_max}, {"y_min", y_min},       {"y_max", y_max}};
-}
-
-/// Sets `out` from j[key] when present (keys a motion type excludes are absent).
-template <typename T>
-void get_if_present(const json& j, const char* key, T& out) {
-  const auto it = j.find(key);
-  if (it != j.end()) it->get_to(out);
-}
-
-MotionSpec motion_from_tree(const json& j) {
-  MotionSpec m;
-  m.type = value_of(j.at("type").get<std::string>(), kMotionTypes);
-  if (j.contains("quantity")) {
-    m.quantity = value_of(j.at("quantity").get<std::string>(), kMotionQuantities);
-  }
-  get_if_present(j, "direction", m.direction);
-  get_if_present(j, "amplitude", m.amplitude);
-  get_if_present(j, "frequency", m.frequency);
-  get_if_present(j, "t0", m.t0);
-  get_if_present(j, "f_end", m.f_end);
-  get_if_present(j, "duration", m.duration);
-  if (j.contains("file")) m.file = j.at("file").get<std::string>();
-  get_if_present(j, "format", m.format);
-  get_if_present(j, "component", m.component);
-  get_if_present(j, "unit", m.unit);
-  if (m.unit == "file") m.unit.clear();
-  get_if_present(j, "processing", m.processing);
-  get_if_present(j, "allow_drift", m.allow_drift);
-  get_if_present(j, "pga_g", m.pga_g);
-  get_if_present(j, "seed", m.seed);
-  get_if_present(j, "ground_frequency", m.ground_frequency);
-  get_if_present(j, "ground_damping", m.ground_damping);
-  return m;
-}
-
-SideSpec side_from_tree(const json& j) {
-  SideSpec side;
-  side.type = value_of(j.at("type").get<std::string>(), kSideBoundaries);
-  side.material = j.at("material").get<std::string>();
-  return side;
-}
-
-/// The keys a variant excludes are absent from `j`; their members keep their defaults.
-GeometrySpec geometry_from_tree(const json& j) {
-  GeometrySpec g;
-  g.source = value_of(j.at("source").get<std::string>(), kGeometrySources);
-  if (j.contains("section")) {
-    const json& t = j.at("section");
-    SectionSpec& sec = g.section;
-    sec.crest_width = t.at("crest_width").get<double>();
-    sec.height = t.at("height").get<double>();
-    sec.slope_left = t.at("slope_left").get<double>();
-    sec.slope_right = t.at("slope_right").get<double>();
-    sec.margin_left = t.at("margin_left").get<double>();
-    sec.margin_right = t.at("margin_right").get<double>();
-    sec.zone = t.at("zone").get<std::string>();
-    sec.material = t.at("material").get<std::string>();
-    for (const json& b : t.at("berms")) {
-      sec.berms.push_back({value_of(b.at("side").get<std::string>(), kBermSides),
-                           b.at("height").get<double>(), b.at("width").get<double>()});
-    }
-    for (const json& l : t.at("foundation")) {
-      sec.foundation.push_back({l.at("name").get<std::string>(),
-                                l.at("material").get<std::string>(),
-                                l.at("thickness").get<double>()});
-    }
-  }
-  if (j.contains("file")) g.file = j.at("file").get<std::string>();
-  if (j.contains("zones")) {
-    for (const json& z : j.at("zones")) {
-      g.zones.push_back({z.at("name").get<std::string>(), z.at("material").get<std::string>()});
-    }
-  }
-  if (j.contains("base")) {
-    g.base.material = j.at("base").at("material").get<std::string>();
-    g.base.motion = motion_from_tree(j.at("base").at("motion"));
-    g.base.compliant.halfspace_vs = j.at("base").at("halfspace_vs").get<double>();
-    g.base.compliant.halfspace_density = j.at("base").at("halfspace_density").get<double>();
-  }
-  if (j.contains("left")) g.left = side_from_tree(j.at("left"));
-  if (j.contains("right")) g.right = side_from_tree(j.at("right"));
-  return g;
-}
-
-json side_to_json(const SideSpec& side) {
-  return {{"type", name_of(side.type, kSideBoundaries)}, {"material", side.material}};
-}
-
-/// Only the keys of the source's variant: the others would be errors when read back.
-json geometry_to_json(const GeometrySpec& g) {
-  json j = {{"source", name_of(g.source, kGeometrySources)}};
-  if (g.source == GeometrySource::kRectangles) return j;
-  if (g.source == GeometrySource::kSection) {
-    const SectionSpec& sec = g.section;
-    json berms = json::array();
-    for (const BermSpec& b : sec.berms) {
-      berms.push_back(
-          {{"side", name_of(b.side, kBermSides)}, {"height", b.height}, {"width", b.width}});
-    }
-    json layers = json::array();
-    for (const LayerSpec& l : sec.foundation) {
-      layers.push_back({{"name", l.name}, {"material", l.material}, {"thickness", l.thickness}});
-    }
-    j["section"] = {{"crest_width", sec.crest_width},   {"height", sec.height},
-                    {"slope_left", sec.slope_left},     {"slope_right", sec.slope_right},
-                    {"margin_left", sec.margin_left},   {"margin_right", sec.margin_right},
-                    {"zone", sec.zone},                 {"material", sec.material},
-                    {"berms", std::move(berms)},        {"foundation", std::move(layers)}};
-  } else {
-    j["file"] = g.file.string();
-    j["zones"] = json::array();
-    for (const ZoneSpec& z : g.zones) {
-      j["zones"].push_back({{"name", z.name}, {"material", z.material}});
-    }
-  }
-  j["base"] = {{"material", g.base.material},
-               {"motion", motion_to_json(g.base.motion)},
-               {"halfspace_vs", g.base.compliant.halfspace_vs},
-               {"halfspace_density", g.base.compliant.halfspace_density}};
-  j["left"] = side_to_json(g.left);
-  j["right"] = side_to_json(g.right);
-  return j;
-}
-
 /// "geostatic", "dynamic", "settle"; a type's second and later stages get "_2", "_3"...
 void name_stages(std::vector<StageSpec>& stages) {
   std::array<int, 3> seen{};
@@ -792,26 +805,6 @@ void name_stages(std::vector<StageSpec>& stages) {
     if (n > 1) name << '_' << n;
     st.name = name.str();
   }
-}
-
-json stage_to_json(const StageSpec& st) {
-  json j = {{"type", name_of(st.type, kStageTypes)}};
-  switch (st.type) {
-    case StageType::kGeostatic:
-      j["local_damping"] = st.local_damping;
-      j["force_tolerance"] = st.force_tolerance;
-      j["kinetic_tolerance"] = st.kinetic_tolerance;
-      j["max_steps"] = st.max_steps;
-      break;
-    case StageType::kDynamic:
-      j["duration"] = st.duration;
-      break;
-    case StageType::kSettle:
-      j["duration"] = st.duration;
-      j["velocity_tolerance"] = st.velocity_tolerance;
-      break;
-  }
-  return j;
 }
 
 /// [[stages]] replaces the [geostatic] and time.duration sugar: not both.
@@ -842,117 +835,7 @@ void check_stages(const Scene& s, const schema::Resolved& r, const std::string& 
 
 Scene scene_from_tree(const json& t) {
   Scene s;
-  s.format_version = t.at("format_version").get<int>();
-  s.title = t.at("meta").at("title").get<std::string>();
-  s.description = t.at("meta").at("description").get<std::string>();
-
-  const json& lattice = t.at("lattice");
-  s.lattice.l0 = lattice.at("l0").get<double>();
-  s.lattice.re_ratio = lattice.at("re_ratio").get<double>();
-  s.lattice.type = value_of(lattice.at("type").get<std::string>(), kLatticeTypes);
-  s.lattice.n0 = value_of(lattice.at("n0").get<std::string>(), kNumberDensities);
-
-  const json& domain = t.at("domain");
-  s.domain.x_min = domain.at("x_min").get<double>();
-  s.domain.x_max = domain.at("x_max").get<double>();
-  s.domain.y_min = domain.at("y_min").get<double>();
-  s.domain.y_max = domain.at("y_max").get<double>();
-  s.domain.periodic_x = domain.at("periodic_x").get<bool>();
-
-  s.physics.gravity = t.at("physics").at("gravity").get<Vec2d>();
-
-  const json& time = t.at("time");
-  s.time.duration = time.at("duration").get<double>();
-  if (time.at("dt").is_number()) s.time.dt = time.at("dt").get<double>();
-  s.time.courant = time.at("courant").get<double>();
-
-  const json& damping = t.at("damping");
-  s.damping.ratio = damping.at("ratio").get<double>();
-  s.damping.f1 = damping.at("f1").get<double>();
-  s.damping.f2 = damping.at("f2").get<double>();
-  s.damping.cutoff = damping.at("cutoff").get<double>();
-  s.damping.reference_wall = damping.at("reference_wall").get<std::string>();
-
-  const json& geostatic = t.at("geostatic");
-  s.geostatic.enabled = geostatic.at("enabled").get<bool>();
-  s.geostatic.local_damping = geostatic.at("local_damping").get<double>();
-  s.geostatic.force_tolerance = geostatic.at("force_tolerance").get<double>();
-  s.geostatic.kinetic_tolerance = geostatic.at("kinetic_tolerance").get<double>();
-  s.geostatic.max_steps = geostatic.at("max_steps").get<int>();
-
-  s.output.snapshot_interval = t.at("output").at("snapshot_interval").get<double>();
-  s.output.history_interval = t.at("output").at("history_interval").get<double>();
-
-  for (const json& m : t.at("materials")) {
-    MaterialSpec& spec = s.materials.emplace_back();
-    spec.name = m.at("name").get<std::string>();
-    spec.model = m.at("model").get<std::string>();
-    spec.youngs_modulus = m.at("E").get<double>();
-    spec.poisson_ratio = m.at("nu").get<double>();
-    spec.density = m.at("density").get<double>();
-    if (spec.model == "drucker_prager") {
-      spec.cohesion = m.at("c").get<double>();
-      spec.friction_angle = m.at("phi").get<double>();
-      spec.dilatancy_angle = m.at("psi").get<double>();
-      spec.fit = value_of(m.at("fit").get<std::string>(), kYieldFits);
-      spec.cutting = m.at("cutting").get<bool>();
-      spec.network_share = m.at("network_share").get<double>();
-      spec.flow_relaxation = m.at("flow_relaxation").get<double>();
-    }
-  }
-  {
-    const json& c = t.at("contact");
-    s.contact.mode = value_of(c.at("mode").get<std::string>(), kContactModes);
-    s.contact.stiffness_factor = c.at("stiffness_factor").get<double>();
-    s.contact.tangential_ratio = c.at("tangential_ratio").get<double>();
-    s.contact.restitution = c.at("restitution").get<double>();
-    s.contact.friction_angle = c.at("friction_angle").get<double>();
-    s.contact.distance_ratio = c.at("distance_ratio").get<double>();
-  }
-  for (const json& b : t.at("bodies")) {
-    BodySpec& spec = s.bodies.emplace_back();
-    spec.name = b.at("name").get<std::string>();
-    spec.material = b.at("material").get<std::string>();
-    spec.x_min = b.at("x_min").get<double>();
-    spec.x_max = b.at("x_max").get<double>();
-    spec.y_min = b.at("y_min").get<double>();
-    spec.y_max = b.at("y_max").get<double>();
-    spec.detached = b.at("detached").get<bool>();
-  }
-  for (const json& w : t.at("walls")) {
-    WallSpec& spec = s.walls.emplace_back();
-    spec.name = w.at("name").get<std::string>();
-    spec.material = w.at("material").get<std::string>();
-    spec.x_min = w.at("x_min").get<double>();
-    spec.x_max = w.at("x_max").get<double>();
-    spec.y_min = w.at("y_min").get<double>();
-    spec.y_max = w.at("y_max").get<double>();
-    spec.motion = motion_from_tree(w.at("motion"));
-    spec.compliant.halfspace_vs = w.at("halfspace_vs").get<double>();
-    spec.compliant.halfspace_density = w.at("halfspace_density").get<double>();
-  }
-  for (const json& m : t.at("monitors")) {
-    MonitorSpec& spec = s.monitors.emplace_back();
-    spec.name = m.at("name").get<std::string>();
-    spec.position = {m.at("x").get<double>(), m.at("y").get<double>()};
-  }
-  s.geometry = geometry_from_tree(t.at("geometry"));
-  const json& crit = t.at("criteria");
-  s.criteria.crest_settlement = crit.at("crest_settlement").get<double>();
-  s.criteria.lateral_displacement = crit.at("lateral_displacement").get<double>();
-  for (const json& m : crit.at("monitors")) {
-    s.criteria.monitors.push_back({m.at("name").get<std::string>(), m.at("total").get<double>()});
-  }
-  for (const json& st : t.at("stages")) {
-    StageSpec& spec = s.stages.emplace_back();
-    spec.type = value_of(st.at("type").get<std::string>(), kStageTypes);
-    get_if_present(st, "local_damping", spec.local_damping);
-    get_if_present(st, "force_tolerance", spec.force_tolerance);
-    get_if_present(st, "kinetic_tolerance", spec.kinetic_tolerance);
-    get_if_present(st, "max_steps", spec.max_steps);
-    get_if_present(st, "duration", spec.duration);
-    get_if_present(st, "velocity_tolerance", spec.velocity_tolerance);
-  }
+  schema::read_table(scene_schema(), t, s);
   name_stages(s.stages);
   return s;
 }
@@ -1419,88 +1302,7 @@ void validate_scene(const Scene& scene) {
   check_detached(scene, resolved, source);
 }
 
-nlohmann::json scene_to_json(const Scene& s) {
-  json j = json::object();
-  j["format_version"] = s.format_version;
-  j["meta"] = {{"title", s.title}, {"description", s.description}};
-  j["lattice"] = {{"l0", s.lattice.l0},
-                  {"re_ratio", s.lattice.re_ratio},
-                  {"type", name_of(s.lattice.type, kLatticeTypes)},
-                  {"n0", name_of(s.lattice.n0, kNumberDensities)}};
-  j["domain"] = {{"x_min", s.domain.x_min},
-                 {"x_max", s.domain.x_max},
-                 {"y_min", s.domain.y_min},
-                 {"y_max", s.domain.y_max},
-                 {"periodic_x", s.domain.periodic_x}};
-  j["physics"] = {{"gravity", s.physics.gravity}};
-  j["time"] = {{"duration", s.time.duration},
-               {"dt", s.time.dt ? json(*s.time.dt) : json("auto")},
-               {"courant", s.time.courant}};
-  j["damping"] = {{"ratio", s.damping.ratio},
-                  {"f1", s.damping.f1},
-                  {"f2", s.damping.f2},
-                  {"cutoff", s.damping.cutoff},
-                  {"reference_wall", s.damping.reference_wall}};
-  j["geostatic"] = {{"enabled", s.geostatic.enabled},
-                    {"local_damping", s.geostatic.local_damping},
-                    {"force_tolerance", s.geostatic.force_tolerance},
-                    {"kinetic_tolerance", s.geostatic.kinetic_tolerance},
-                    {"max_steps", s.geostatic.max_steps}};
-  j["output"] = {{"snapshot_interval", s.output.snapshot_interval},
-                 {"history_interval", s.output.history_interval}};
-  j["materials"] = json::array();
-  for (const MaterialSpec& m : s.materials) {
-    json mj = {{"name", m.name},
-               {"model", m.model},
-               {"E", m.youngs_modulus},
-               {"nu", m.poisson_ratio},
-               {"density", m.density}};
-    if (m.model == "drucker_prager") {
-      mj["c"] = m.cohesion;
-      mj["phi"] = m.friction_angle;
-      mj["psi"] = m.dilatancy_angle;
-      mj["fit"] = name_of(m.fit, kYieldFits);
-      mj["cutting"] = m.cutting;
-      mj["network_share"] = m.network_share;
-      mj["flow_relaxation"] = m.flow_relaxation;
-    }
-    j["materials"].push_back(mj);
-  }
-  j["contact"] = {{"mode", name_of(s.contact.mode, kContactModes)},
-                  {"stiffness_factor", s.contact.stiffness_factor},
-                  {"tangential_ratio", s.contact.tangential_ratio},
-                  {"restitution", s.contact.restitution},
-                  {"friction_angle", s.contact.friction_angle},
-                  {"distance_ratio", s.contact.distance_ratio}};
-  j["bodies"] = json::array();
-  for (const BodySpec& b : s.bodies) {
-    json body = rectangle_to_json(b.name, b.material, b.x_min, b.x_max, b.y_min, b.y_max);
-    body["detached"] = b.detached;
-    j["bodies"].push_back(std::move(body));
-  }
-  j["walls"] = json::array();
-  for (const WallSpec& w : s.walls) {
-    json wall = rectangle_to_json(w.name, w.material, w.x_min, w.x_max, w.y_min, w.y_max);
-    wall["motion"] = motion_to_json(w.motion);
-    wall["halfspace_vs"] = w.compliant.halfspace_vs;
-    wall["halfspace_density"] = w.compliant.halfspace_density;
-    j["walls"].push_back(std::move(wall));
-  }
-  j["monitors"] = json::array();
-  for (const MonitorSpec& m : s.monitors) {
-    j["monitors"].push_back({{"name", m.name}, {"x", m.position[0]}, {"y", m.position[1]}});
-  }
-  j["geometry"] = geometry_to_json(s.geometry);
-  j["criteria"] = {{"crest_settlement", s.criteria.crest_settlement},
-                   {"lateral_displacement", s.criteria.lateral_displacement},
-                   {"monitors", json::array()}};
-  for (const MonitorLimitSpec& m : s.criteria.monitors) {
-    j["criteria"]["monitors"].push_back({{"name", m.name}, {"total", m.total}});
-  }
-  j["stages"] = json::array();
-  for (const StageSpec& st : s.stages) j["stages"].push_back(stage_to_json(st));
-  return j;
-}
+nlohmann::json scene_to_json(const Scene& s) { return schema::write_table(scene_schema(), s); }
 
 std::string scene_to_toml(const Scene& scene) {
   return "# embank scene, resolved: every default filled in\n" +

@@ -818,6 +818,54 @@ Entry tables(std::string key, const Section& section, std::size_t min_items, std
   return e;
 }
 
+namespace {
+
+const Binding& binding_of(const Entry& e, std::type_index type) {
+  if (!e.binding.bound())
+    throw std::logic_error("schema: key " + e.key + " is not bound to a member");
+  if (e.binding.object_type != type) {
+    throw std::logic_error("schema: key " + e.key + " is bound to a member of " +
+                           e.binding.object_type.name() + ", not of " + type.name());
+  }
+  return e.binding;
+}
+
+}  // namespace
+
+void read_table(const Section& section, const nlohmann::json& table, void* object,
+                std::type_index type) {
+  for (const Entry& e : section.entries) {
+    const Binding& b = binding_of(e, type);
+    const auto it = table.find(e.key);
+    if (it != table.end()) b.read(*it, object);
+  }
+}
+
+nlohmann::json write_table(const Section& section, const void* object, std::type_index type) {
+  json out = json::object();
+  const Variant* variant = nullptr;
+  if (!section.discriminator.empty()) {
+    const Entry* d = section.find(section.discriminator);
+    if (d == nullptr)
+      throw std::logic_error("schema: discriminator " + section.discriminator + " not declared");
+    const json value = binding_of(*d, type).write(object);
+    variant = section.variant(value.get<std::string>());
+    if (variant == nullptr)
+      throw std::logic_error("schema: no variant " + value.dump() + " of " + d->key);
+    out[d->key] = value;
+  }
+  for (const Entry& e : section.entries) {
+    const Binding& b = binding_of(e, type);
+    if (variant != nullptr && e.key != section.discriminator) {
+      bool allowed = false;
+      for (const VariantKey& k : variant->keys) allowed = allowed || k.key == e.key;
+      if (!allowed) continue;
+    }
+    out[e.key] = b.write(object);
+  }
+  return out;
+}
+
 const Entry* Section::find(std::string_view key) const {
   for (const Entry& e : entries) {
     if (e.key == key) return &e;

@@ -1063,5 +1063,206 @@ TEST(SceneMotionRecord, MissingRecordFileAndSyntheticWithoutPgaAreErrors) {
                          "walls[0].motion.amplitude", {"does not apply"}));
 }
 
+// ---- Struct defaults are the schema's defaults ----------------------------------------------
+
+// Each key is declared once, with its default, in the schema, and bound to a struct member
+// whose own initialiser is the default of a Scene built in code. A scene written with only
+// its required keys and the same scene built in code must give the same resolved tree: every
+// default of the schema equals its member's initialiser, in every table and variant.
+TEST(SceneDefaults, StructDefaultsEqualTheSchemaDefaults) {
+  const Scene parsed = parse(R"(
+format_version = 1
+lattice = { l0 = 0.2 }
+domain = { x_min = 0, x_max = 4, y_min = -1, y_max = 2 }
+[[materials]]
+name = "clay"
+E = 3e6
+nu = 0.45
+density = 1600
+[[materials]]
+name = "sand"
+model = "drucker_prager"
+E = 5e7
+nu = 0.3
+density = 1900
+[[bodies]]
+name = "b"
+material = "clay"
+x_min = 0
+x_max = 4
+y_min = 0
+y_max = 1
+[[walls]]
+name = "w_fixed"
+material = "sand"
+x_min = 0
+x_max = 1
+y_min = -1
+y_max = 0
+[[walls]]
+name = "w_ricker"
+material = "sand"
+x_min = 1
+x_max = 2
+y_min = -1
+y_max = 0
+motion = { type = "ricker", frequency = 2 }
+[[walls]]
+name = "w_sine"
+material = "sand"
+x_min = 2
+x_max = 3
+y_min = -1
+y_max = 0
+motion = { type = "sine", frequency = 2 }
+[[walls]]
+name = "w_sweep"
+material = "sand"
+x_min = 3
+x_max = 4
+y_min = -1
+y_max = -0.5
+motion = { type = "sweep", frequency = 1, f_end = 5, duration = 2 }
+[[walls]]
+name = "w_record"
+material = "sand"
+x_min = 3
+x_max = 4
+y_min = -0.5
+y_max = 0
+motion = { type = "record", file = "ground_motion.csv" }
+[[walls]]
+name = "w_synthetic"
+material = "sand"
+x_min = 0
+x_max = 4
+y_min = 1.5
+y_max = 2
+motion = { type = "synthetic", pga_g = 0.3, duration = 5 }
+[[monitors]]
+name = "m"
+x = 1
+y = 0.5
+[[stages]]
+type = "geostatic"
+[[stages]]
+type = "dynamic"
+duration = 3
+[[stages]]
+type = "settle"
+duration = 2
+[criteria]
+monitors = [{ name = "m", total = 0.1 }]
+)");
+  Scene code;
+  code.lattice.l0 = 0.2;
+  code.domain = {0.0, 4.0, -1.0, 2.0, false};
+  MaterialSpec clay;
+  clay.name = "clay";
+  clay.youngs_modulus = 3e6;
+  clay.poisson_ratio = 0.45;
+  clay.density = 1600.0;
+  MaterialSpec sand;
+  sand.name = "sand";
+  sand.model = "drucker_prager";
+  sand.youngs_modulus = 5e7;
+  sand.poisson_ratio = 0.3;
+  sand.density = 1900.0;
+  code.materials = {clay, sand};
+  BodySpec b;
+  b.name = "b";
+  b.material = "clay";
+  b.x_max = 4.0;
+  b.y_max = 1.0;
+  code.bodies = {b};
+  const auto wall = [&code](const std::string& name, double x0, double x1, double y0,
+                            double y1) -> MotionSpec& {
+    WallSpec& w = code.walls.emplace_back();
+    w.name = name;
+    w.material = "sand";
+    w.x_min = x0;
+    w.x_max = x1;
+    w.y_min = y0;
+    w.y_max = y1;
+    return w.motion;
+  };
+  wall("w_fixed", 0, 1, -1, 0);
+  MotionSpec& ricker = wall("w_ricker", 1, 2, -1, 0);
+  ricker.type = MotionType::kRicker;
+  ricker.frequency = 2.0;
+  MotionSpec& sine = wall("w_sine", 2, 3, -1, 0);
+  sine.type = MotionType::kSine;
+  sine.frequency = 2.0;
+  MotionSpec& sweep = wall("w_sweep", 3, 4, -1, -0.5);
+  sweep.type = MotionType::kSweep;
+  sweep.frequency = 1.0;
+  sweep.f_end = 5.0;
+  sweep.duration = 2.0;
+  MotionSpec& record = wall("w_record", 3, 4, -0.5, 0);
+  record.type = MotionType::kRecord;
+  record.file = parsed.walls[4].motion.file;  // made absolute by the parser
+  MotionSpec& synthetic = wall("w_synthetic", 0, 4, 1.5, 2);
+  synthetic.type = MotionType::kSynthetic;
+  synthetic.pga_g = 0.3;
+  synthetic.duration = 5.0;
+  MonitorSpec m;
+  m.name = "m";
+  m.position = {1.0, 0.5};
+  code.monitors = {m};
+  StageSpec geostatic;
+  geostatic.type = StageType::kGeostatic;
+  StageSpec dynamic;
+  dynamic.duration = 3.0;
+  StageSpec settle;
+  settle.type = StageType::kSettle;
+  settle.duration = 2.0;
+  code.stages = {geostatic, dynamic, settle};
+  code.criteria.monitors = {{"m", 0.1}};
+  EXPECT_EQ(scene_to_json(parsed), scene_to_json(code));
+
+  // The section and file sources, with their base, sides, berms, layers and zones.
+  const Scene section = parse(R"(
+format_version = 1
+lattice = { l0 = 0.5 }
+domain = { x_min = -20, x_max = 20, y_min = -5, y_max = 8 }
+[[materials]]
+name = "clay"
+E = 3e6
+nu = 0.45
+density = 1600
+[geometry]
+source = "section"
+[geometry.section]
+crest_width = 4
+height = 3
+slope_left = 2
+slope_right = 2
+material = "clay"
+berms = [{ height = 1.5, width = 1 }]
+foundation = [{ name = "found", material = "clay", thickness = 2 }]
+)");
+  Scene code_section;
+  code_section.lattice.l0 = 0.5;
+  code_section.domain = {-20.0, 20.0, -5.0, 8.0, false};
+  code_section.materials = {clay};
+  GeometrySpec& g = code_section.geometry;
+  g.source = GeometrySource::kSection;
+  g.section.crest_width = 4.0;
+  g.section.height = 3.0;
+  g.section.slope_left = 2.0;
+  g.section.slope_right = 2.0;
+  g.section.material = "clay";
+  BermSpec berm;
+  berm.height = 1.5;
+  berm.width = 1.0;
+  g.section.berms = {berm};
+  LayerSpec layer;
+  layer.name = "found";
+  layer.material = "clay";
+  layer.thickness = 2.0;
+  g.section.foundation = {layer};
+  EXPECT_EQ(scene_to_json(section), scene_to_json(code_section));
+}
+
 }  // namespace
 }  // namespace embank

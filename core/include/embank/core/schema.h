@@ -8,6 +8,10 @@
 // declared once and checked on both paths. The describe_* functions turn a schema into
 // documentation. toml++ stays in schema.cpp.
 //
+// Each entry is also bound to the member of the typed struct its table fills (Entry::to):
+// read_table() fills a struct from a resolved table and write_table() gives the table of a
+// struct, keeping only the keys of its variant. So a key is spelled once, in its Entry.
+//
 // Order of the checks in each table, which decides the error reported first: gate entries
 // and the discriminator; unknown keys and keys the variant excludes (the earliest in the
 // file); types and missing required keys, in declaration order; ranges (sibling bounds see
@@ -15,11 +19,17 @@
 // order, with min_items and uniqueness per array. References are checked last, on the
 // whole tree.
 
+#include <array>
 #include <cstddef>
+#include <functional>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <typeindex>
+#include <typeinfo>
 #include <utility>
 #include <vector>
 
@@ -69,6 +79,37 @@ Range exactly(double v);
 
 struct Section;
 
+/// How a declared key reaches the member of the typed struct its table fills, and back.
+/// `object` is that struct (of `object_type`); `read` sets the member from the key's
+/// resolved value, `write` gives the value of the member.
+struct Binding {
+  std::type_index object_type = typeid(void);
+  std::function<void(const nlohmann::json& value, void* object)> read;
+  std::function<nlohmann::json(const void* object)> write;
+
+  bool bound() const { return static_cast<bool>(read); }
+};
+
+/// A binding to `member` through conversions: `from(json) -> M`, `to(const M&) -> json`.
+template <class S, class M, class From, class To>
+Binding bind_member(M S::*member, From from, To to) {
+  return Binding{
+      typeid(S),
+      [member, from](const nlohmann::json& v, void* o) { static_cast<S*>(o)->*member = from(v); },
+      [member, to](const void* o) -> nlohmann::json {
+        return to(static_cast<const S*>(o)->*member);
+      }};
+}
+
+/// A binding of a struct S by two functions, for keys that are not one member (a member of
+/// a member, two keys filling one array): `read(json, S&)`, `write(const S&) -> json`.
+template <class S, class Read, class Write>
+Binding bind_object(Read read, Write write) {
+  return Binding{
+      typeid(S), [read](const nlohmann::json& v, void* o) { read(v, *static_cast<S*>(o)); },
+      [write](const void* o) -> nlohmann::json { return write(*static_cast<const S*>(o)); }};
+}
+
 /// A declared key. Build with the factory functions below; the set_* modifiers add the
 /// cross checks that are part of the declaration.
 struct Entry {
@@ -87,6 +128,7 @@ struct Entry {
   bool gate = false;                 ///< checked before the rest of its table (format_version)
   std::string reference;  ///< kString: equals the `name` of an element of this root-level
                           ///< table array; "" is accepted when the default is ""
+  Binding binding;        ///< the struct member the key fills (to())
 
   bool required() const {
     return default_value.is_null() && type != Type::kTable && type != Type::kTableArray;
@@ -108,6 +150,20 @@ struct Entry {
     reference = std::move(table_array);
     return *this;
   }
+
+  /// Binds the key to `member` of the struct S of its table: a value converted by
+  /// nlohmann::json (get<M>, json(M)); a table (M a struct filled by its section); a table
+  /// array (M a std::vector of such structs).
+  template <class S, class M>
+  Entry& to(M S::*member);
+  /// Binds the key by an explicit binding (bind_member, bind_object).
+  Entry& to(Binding b) {
+    binding = std::move(b);
+    return *this;
+  }
+  /// A table whose keys are members of the enclosing struct S itself (no struct of its own).
+  template <class S>
+  Entry& to_enclosing();
 };
 
 /// Pass as a default to declare a required key (it converts to a JSON null).
@@ -151,6 +207,89 @@ struct Section {
   const Entry* find(std::string_view key) const;
   const Variant* variant(std::string_view value) const;
 };
+
+/// Fills `object` from a resolved table of `section` (validate_*'s tree): each key present
+/// sets its member; keys absent (excluded by the variant) leave theirs as they are. Throws
+/// std::logic_error for an entry without a binding or bound to another struct type.
+void read_table(const Section& section, const nlohmann::json& table, void* object,
+                std::type_index type);
+/// The table of `object`: the discriminator, then the keys its variant allows (every key
+/// without a discriminator), each from its binding.
+nlohmann::json write_table(const Section& section, const void* object, std::type_index type);
+
+template <class T>
+void read_table(const Section& section, const nlohmann::json& table, T& object) {
+  read_table(section, table, &object, typeid(T));
+}
+template <class T>
+nlohmann::json write_table(const Section& section, const T& object) {
+  return write_table(section, &object, typeid(T));
+}
+
+namespace detail {
+template <class T>
+struct is_vector : std::false_type {};
+template <class T, class A>
+struct is_vector<std::vector<T, A>> : std::true_type {};
+/// Members that nlohmann::json converts: numbers, bools, strings, fixed arrays of numbers.
+template <class T>
+struct is_value : std::bool_constant<std::is_arithmetic_v<T> || std::is_enum_v<T> ||
+                                     std::is_same_v<T, std::string>> {};
+template <class T, std::size_t N>
+struct is_value<std::array<T, N>> : std::true_type {};
+}  // namespace detail
+
+template <class S, class M>
+Entry& Entry::to(M S::*member) {
+  if constexpr (detail::is_value<M>::value) {
+    static_assert(!std::is_enum_v<M>, "an enum member is bound with its names (bind_member)");
+    if (type == Type::kTable || type == Type::kTableArray)
+      throw std::logic_error("schema: table " + key + " bound to a plain value");
+    binding = bind_member(
+        member, [](const nlohmann::json& v) { return v.get<M>(); },
+        [](const M& m) { return nlohmann::json(m); });
+  } else if constexpr (detail::is_vector<M>::value) {
+    if (type != Type::kTableArray)
+      throw std::logic_error("schema: " + key + " bound to a vector but not a table array");
+    const Section* sec = section;
+    binding = Binding{typeid(S),
+                      [member, sec](const nlohmann::json& v, void* o) {
+                        M& items = static_cast<S*>(o)->*member;
+                        items.clear();
+                        for (const nlohmann::json& t : v) read_table(*sec, t, items.emplace_back());
+                      },
+                      [member, sec](const void* o) -> nlohmann::json {
+                        nlohmann::json out = nlohmann::json::array();
+                        for (const auto& item : static_cast<const S*>(o)->*member)
+                          out.push_back(write_table(*sec, item));
+                        return out;
+                      }};
+  } else {
+    if (type != Type::kTable)
+      throw std::logic_error("schema: " + key + " bound to a struct but not a table");
+    const Section* sec = section;
+    binding = Binding{typeid(S),
+                      [member, sec](const nlohmann::json& v, void* o) {
+                        read_table(*sec, v, static_cast<S*>(o)->*member);
+                      },
+                      [member, sec](const void* o) -> nlohmann::json {
+                        return write_table(*sec, static_cast<const S*>(o)->*member);
+                      }};
+  }
+  return *this;
+}
+
+template <class S>
+Entry& Entry::to_enclosing() {
+  const Section* sec = section;
+  binding =
+      Binding{typeid(S),
+              [sec](const nlohmann::json& v, void* o) { read_table(*sec, v, *static_cast<S*>(o)); },
+              [sec](const void* o) -> nlohmann::json {
+                return write_table(*sec, *static_cast<const S*>(o));
+              }};
+  return *this;
+}
 
 /// A validated document.
 struct Resolved {
