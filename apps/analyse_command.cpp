@@ -5,6 +5,7 @@
 #include <fstream>
 #include <numeric>
 
+#include "embank/core/json_text.h"
 #include "embank/core/error.h"
 #include "embank/core/scene.h"
 #include "embank/postproc/failure_surface.h"
@@ -291,7 +292,7 @@ json analyse_results(const AnalyseOptions& opt) {
     out["files"] = {{"analysis", (dir / "analysis.json").string()},
                     {"residual_csv", (dir / "residual_displacements.csv").string()},
                     {"histories_csv", (dir / "histories").string()}};
-    std::ofstream(dir / "analysis.json") << out.dump(2) << "\n";
+    std::ofstream(dir / "analysis.json") << embank::json_text(out, 2) << "\n";
   }
   return out;
 }

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "embank/core/json_text.h"
 #include "embank/calibration/calib_file.h"
 #include "embank/core/error.h"
 #include "report_command.h"
@@ -77,7 +78,7 @@ void write_calibration_outputs(const CalibrateOptions& opt, nlohmann::json& repo
   {
     const auto tmp = json_path.string() + ".tmp";
     std::ofstream f(tmp);
-    f << report.dump(1) << "\n";
+    f << embank::json_text(report, 1) << "\n";
     f.close();
     if (!f) throw RunError("cannot write " + json_path.string());
     std::filesystem::rename(tmp, json_path);
@@ -108,7 +109,7 @@ int calibrate_main(const CalibrateOptions& opt, bool json) {
   auto report = run_calibrate(opt);
   write_calibration_outputs(opt, report);
   if (json) {
-    std::cout << report.dump() << std::endl;
+    std::cout << embank::json_text(report) << std::endl;
   } else {
     std::cout << calibrate_text(report);
   }

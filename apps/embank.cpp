@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "embank/core/json_text.h"
 #include "embank/core/error.h"
 #include "embank/core/scene.h"
 #include "embank/core/version.h"
@@ -33,9 +34,8 @@ namespace {
 
 int print_input_error(const embank::InputError& e, bool json) {
   if (json) {
-    std::cout << nlohmann::json{{"error", e.what()}, {"file", e.file()}, {"line", e.line()},
-                                {"key", e.key()}, {"exit_code", 2}}
-                     .dump()
+    std::cout << embank::json_text({{"error", e.what()}, {"file", e.file()}, {"line", e.line()},
+                                    {"key", e.key()}, {"exit_code", 2}})
               << std::endl;
   }
   std::fprintf(stderr, "embank: error: %s\n", e.what());
@@ -225,7 +225,7 @@ int main(int argc, char** argv) {
         embank::app::AnalyseOptions ao;
         ao.results = std::filesystem::path(out_dir) / "results.h5";
         embank::app::add_analysis_to_summary(summary, embank::app::analyse_results(ao));
-        std::ofstream(std::filesystem::path(out_dir) / "summary.json") << summary.dump(2) << "\n";
+        std::ofstream(std::filesystem::path(out_dir) / "summary.json") << embank::json_text(summary, 2) << "\n";
       } catch (const std::exception& e) {
         std::fprintf(stderr, "embank run: warning: no analysis of the results: %s\n", e.what());
       }
@@ -240,7 +240,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "embank run: warning: no report: %s\n", e.what());
         }
       }
-      if (json) std::cout << summary.dump() << std::endl;
+      if (json) std::cout << embank::json_text(summary) << std::endl;
       std::fprintf(stderr, "results: %s (ParaView: %s), summary: %s/summary.json\n",
                    summary["results"].get<std::string>().c_str(), summary["xdmf"].get<std::string>().c_str(),
                    out_dir.c_str());
@@ -249,7 +249,7 @@ int main(int argc, char** argv) {
     if (*check) {
       const embank::Scene s = embank::load_scene(check_file);
       if (json) {
-        std::cout << embank::scene_to_json(s).dump() << std::endl;
+        std::cout << embank::json_text(embank::scene_to_json(s)) << std::endl;
       } else {
         std::cout << embank::scene_to_toml(s) << std::endl;
       }
@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
     }
     if (*schema) {
       if (json) {
-        std::cout << embank::scene_schema_json().dump() << std::endl;
+        std::cout << embank::json_text(embank::scene_schema_json()) << std::endl;
       } else if (markdown) {
         std::cout << embank::scene_schema_markdown();
       } else {
@@ -266,7 +266,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     auto print = [&](const nlohmann::json& j) {
-      std::cout << (json ? j.dump() : j.dump(2)) << std::endl;
+      std::cout << (json ? embank::json_text(j) : embank::json_text(j, 2)) << std::endl;
       return 0;
     };
     if (*rinfo) return print(embank::app::record_info(info_opt));
@@ -313,7 +313,7 @@ int main(int argc, char** argv) {
     if (*section) {
       const auto report = embank::app::section_command(embank::load_scene(section_scene), section_opt);
       if (json) {
-        std::cout << report.dump() << std::endl;
+        std::cout << embank::json_text(report) << std::endl;
       } else {
         std::cout << embank::app::section_text(report);
       }
@@ -332,11 +332,11 @@ int main(int argc, char** argv) {
   } catch (const embank::InputError& e) {
     return print_input_error(e, json);
   } catch (const embank::RunError& e) {
-    if (json) std::cout << nlohmann::json{{"error", e.what()}, {"exit_code", 1}}.dump() << std::endl;
+    if (json) std::cout << embank::json_text({{"error", e.what()}, {"exit_code", 1}}) << std::endl;
     std::fprintf(stderr, "embank: run failed: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {
-    if (json) std::cout << nlohmann::json{{"error", e.what()}, {"exit_code", 1}}.dump() << std::endl;
+    if (json) std::cout << embank::json_text({{"error", e.what()}, {"exit_code", 1}}) << std::endl;
     std::fprintf(stderr, "embank: error: %s\n", e.what());
     return 1;
   }

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <optional>
 
+#include "embank/core/json_text.h"
 #include "embank/core/error.h"
 #include "embank/core/version.h"
 #include "embank/geometry/build.h"
@@ -146,7 +147,7 @@ postproc::RunHeader run_header(const Scene& scene, const geometry::ParticleLatti
   postproc::RunHeader h;
   h.code_version = git_describe();
   h.scene_toml = scene_to_toml(scene);
-  h.scene_json = scene_to_json(scene).dump(2);
+  h.scene_json = embank::json_text(scene_to_json(scene), 2);
   for (const auto& m : scene.materials) h.material_names.push_back(m.name);
   h.zone_names = lattice.zone_names;
   for (std::size_t i = 0; i < lattice.size(); ++i) {
@@ -211,7 +212,7 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
     // Which particle each monitor follows, for the post-processing (postproc/residual.h).
     nlohmann::json mp = nlohmann::json::object();
     for (const auto& m : sim.monitors()) mp[m.name] = m.particle;
-    writer.set_attribute("monitor_particles", mp.dump());
+    writer.set_attribute("monitor_particles", embank::json_text(mp));
   }
   RunObserver obs(writer, sim, opt.progress);
   const std::vector<StageSpec> stages = scene.run_stages();
@@ -339,7 +340,7 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
     if (auto v = final_of(m, 0)) residual[std::string(m) + "_ux_cm"] = *v;
   }
   if (!residual.empty()) summary["residual"] = residual;
-  std::ofstream(opt.out_dir / "summary.json") << summary.dump(2) << "\n";
+  std::ofstream(opt.out_dir / "summary.json") << embank::json_text(summary, 2) << "\n";
   return summary;
 }
 

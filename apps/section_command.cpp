@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "embank/core/json_text.h"
 #include "embank/core/version.h"
 #include "embank/geometry/build.h"
 #include "embank/geometry/lattice.h"
@@ -33,7 +34,7 @@ void write_lattice(const Scene& scene, const ParticleLattice& lat, const std::fi
   postproc::RunHeader h;
   h.code_version = git_describe();
   h.scene_toml = scene_to_toml(scene);
-  h.scene_json = scene_to_json(scene).dump(2);
+  h.scene_json = embank::json_text(scene_to_json(scene), 2);
   for (const MaterialSpec& m : scene.materials) h.material_names.push_back(m.name);
   h.zone_names = lat.zone_names;
   const std::size_t n = lat.size();

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "embank/core/json_text.h"
 #include "embank/core/error.h"
 #include "embank/core/version.h"
 #include "verify.h"
@@ -130,7 +131,7 @@ int run_verify(const DriverOptions& opt) {
         std::filesystem::create_directories(cache.parent_path());
         nlohmann::json arr = nlohmann::json::array();
         for (const auto& r : got) arr.push_back(to_json(r));
-        std::ofstream(cache) << arr.dump(1);
+        std::ofstream(cache) << embank::json_text(arr, 1);
       }
     }
     if (opt.quick && !opt.update_regression) {
@@ -182,7 +183,7 @@ int run_verify(const DriverOptions& opt) {
           {"value", r.value}, {"tolerance", abs_q ? 1e-12 : 1e-5}, {"absolute", abs_q}};
     }
     std::filesystem::create_directories(regression_file(opt).parent_path());
-    std::ofstream(regression_file(opt)) << out.dump(2) << "\n";
+    std::ofstream(regression_file(opt)) << embank::json_text(out, 2) << "\n";
     std::fprintf(stderr, "wrote %s\n", regression_file(opt).c_str());
   }
   if (opt.update_doc && !opt.quick) update_doc(opt, rows);
@@ -193,7 +194,7 @@ int run_verify(const DriverOptions& opt) {
     j["cases"] = nlohmann::json::array();
     for (const auto& r : rows) j["cases"].push_back(to_json(r));
     j["pass"] = ok;
-    std::cout << j.dump() << std::endl;
+    std::cout << embank::json_text(j) << std::endl;
   } else {
     std::cout << table(rows);
   }

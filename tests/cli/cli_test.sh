@@ -231,6 +231,29 @@ PY
     [ $? -eq 2 ] || fail "a malformed record must exit 2: $(cat "$tmp/stderr")"
     grep -q "bad.txt" "$tmp/stderr" || fail "the error does not name the file"
     ;;
+  non_utf8_json)
+    # Bytes that are not UTF-8, in a record and in a file name, quoted by the error
+    # message: --json still prints one JSON object (the byte as U+FFFD) and exits 2.
+    "$embank" record synth --duration 2 --pga 0.3 --seed 7 -o "$tmp/rec.txt" >/dev/null 2>&1 || fail "record synth failed"
+    "$py" - "$tmp/rec.txt" "$tmp/bad_byte.txt" <<'PY' || fail "could not write the mutated record"
+import sys
+lines = open(sys.argv[1], 'rb').read().split(b'\n')
+k = [i for i, l in enumerate(lines) if l and not l.startswith(b'#')][3]
+lines[k] = lines[k][:2] + b'\xff' + lines[k][3:]
+open(sys.argv[2], 'wb').write(b'\n'.join(lines))
+PY
+    one_error_object() {
+      "$py" -c 'import json,sys; t=open(sys.argv[1],encoding="utf-8").read(); o=json.loads(t); assert o["exit_code"]==2, o; assert t.strip().count("\n")==0' "$1"
+    }
+    "$embank" record info "$tmp/bad_byte.txt" --json >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ $rc -eq 2 ] || fail "record info of a non-UTF-8 record: exit code $rc, expected 2: $(cat "$tmp/stderr")"
+    one_error_object "$tmp/stdout" || fail "record info --json: not one JSON error object: $(cat "$tmp/stdout")"
+    "$embank" scene check "$tmp/"$'\xff'".toml" --json >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ $rc -eq 2 ] || fail "scene check of a non-UTF-8 file name: exit code $rc, expected 2"
+    one_error_object "$tmp/stdout" || fail "scene check --json: not one JSON error object: $(cat "$tmp/stdout")"
+    ;;
   stability_json)
     # Bishop on Griffiths and Lane (1999) example 1 (chart FOS 1.38), ky, and newmark --ky-from.
     gl="$data/../../scenes/gl1999_slope/gl1999_slope.toml"
