@@ -201,7 +201,10 @@ const Section& scene_schema() {
       .entries = {
           real("l0", kRequired, gt(0), "m", "nearest-neighbour spacing of the sites")
               .to(&LatticeSpec::l0),
-          real("re_ratio", 2.9, ge(1), "-", "influence radius re as a multiple of l0")
+          real("re_ratio", 2.9, between(1, false, 4, false), "-",
+               "influence radius re as a multiple of l0 (29.6 neighbours per particle at 2.9 "
+               "on the hexagonal lattice; their number grows like re^2, and so does the cost "
+               "of every step and of the time-step estimate: MPS practice is 2.1 to 4)")
               .to(&LatticeSpec::re_ratio),
           choice("type", "hexagonal", names_of(kLatticeTypes), "arrangement of the sites")
               .to(named(&LatticeSpec::type, kLatticeTypes)),

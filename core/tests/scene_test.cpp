@@ -580,7 +580,8 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"density = 1800", "density = -1800", "materials[0].density", "negative density"},
         RangeCase{"density = 1800", "density = 0", "materials[0].density", "expected > 0"},
         RangeCase{"l0 = 0.1", "l0 = 0", "lattice.l0", "expected > 0"},
-        RangeCase{"re_ratio = 2.9", "re_ratio = 0.99", "lattice.re_ratio", "expected >= 1"},
+        RangeCase{"re_ratio = 2.9", "re_ratio = 0.99", "lattice.re_ratio", "expected in [1, 4]"},
+        RangeCase{"re_ratio = 2.9", "re_ratio = 30", "lattice.re_ratio", "expected in [1, 4]"},
         RangeCase{"duration = 1.0", "duration = -1", "time.duration", "expected >= 0"},
         RangeCase{"courant = 0.2", "courant = 0", "time.courant", "expected in (0, 1]"},
         RangeCase{"courant = 0.2", "courant = 1.01", "time.courant", "expected in (0, 1]"},
@@ -854,7 +855,7 @@ TEST(SceneValidate, UsesTheDeclaredRanges) {
   EXPECT_TRUE(invalid(s, "time.dt", {"> 0"}));
   s = code_built_scene();
   s.lattice.re_ratio = 0.5;
-  EXPECT_TRUE(invalid(s, "lattice.re_ratio", {">= 1"}));
+  EXPECT_TRUE(invalid(s, "lattice.re_ratio", {"in [1, 4]"}));
   s = code_built_scene();
   s.damping.f2 = 0.5;
   EXPECT_TRUE(invalid(s, "damping.f2", {"> f1 (= 1)"}));
