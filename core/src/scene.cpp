@@ -12,6 +12,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -213,6 +214,11 @@ const Section& scene_schema() {
                  "(compensates truncated neighbourhoods at free surfaces) or the lattice's "
                  "interior value")
               .to(named(&LatticeSpec::n0, kNumberDensities)),
+          integer("max_particles", 5000000, ge(1), "-",
+                  "largest number of lattice sites the domain may hold (its area over the "
+                  "area of one site): a guard against an l0 that would exhaust the memory, "
+                  "about 2 kB per particle at re_ratio 2.9. Raise it for a larger run")
+              .to(&LatticeSpec::max_particles),
       }};
   static const Section kDomain{
       .doc =
@@ -1077,6 +1083,25 @@ void check_section(const SectionSpec& sec, const schema::Resolved& r, const std:
 }
 
 /// The [geometry] checks that need more than one key. `r` locates keys for messages.
+/// The domain's area over the area of one lattice site bounds the particle count: refused
+/// above lattice.max_particles before anything is allocated.
+void check_particle_count(const Scene& s, const schema::Resolved& r, const std::string& source) {
+  const double l0 = s.lattice.l0;
+  const double site = s.lattice.type == LatticeType::kHexagonal ? 0.5 * std::sqrt(3.0) * l0 * l0 : l0 * l0;
+  const double sites = (s.domain.x_max - s.domain.x_min) * (s.domain.y_max - s.domain.y_min) / site;
+  if (sites <= static_cast<double>(s.lattice.max_particles)) return;
+  char count[32];
+  std::snprintf(count, sizeof count, "%.3g", sites);
+  throw InputError(source, r.line_of("lattice.l0"), "lattice.l0",
+                   "value " + format_number(l0) + ": the domain [" + format_number(s.domain.x_min) +
+                       ", " + format_number(s.domain.x_max) + "] x [" + format_number(s.domain.y_min) +
+                       ", " + format_number(s.domain.y_max) + "] holds up to " + count +
+                       " lattice sites at this spacing, more than lattice.max_particles = " +
+                       std::to_string(s.lattice.max_particles) +
+                       " (about 2 kB each); use a larger l0 or a smaller domain, or raise "
+                       "lattice.max_particles if the machine has the memory");
+}
+
 void check_geometry(const Scene& s, const schema::Resolved& r, const std::string& source) {
   const GeometrySpec& g = s.geometry;
   const std::string source_name = name_of(g.source, kGeometrySources);
@@ -1273,6 +1298,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name,
   check_reference_wall(scene, resolved, source_name);
   check_damping_cutoff(scene, resolved, source_name);
   check_dilatancy(scene, resolved, source_name);
+  check_particle_count(scene, resolved, source_name);
   check_geometry(scene, resolved, source_name);
   check_stages(scene, resolved, source_name);
   check_detached(scene, resolved, source_name);
@@ -1300,6 +1326,7 @@ void validate_scene(const Scene& scene) {
   check_reference_wall(scene, resolved, source);
   check_damping_cutoff(scene, resolved, source);
   check_dilatancy(scene, resolved, source);
+  check_particle_count(scene, resolved, source);
   check_geometry(scene, resolved, source);
   check_stages(scene, resolved, source);
   check_detached(scene, resolved, source);

@@ -682,6 +682,18 @@ TEST(SceneCrossChecks, NamesAreUniqueWithinEachArray) {
 }
 
 // The Maxwell element must relax well above the fitted band (docs/formulation.md, Damping).
+// A spacing that would fill the domain with more sites than lattice.max_particles is
+// refused before any is built (it ran out of memory after 17 s), naming the count, the
+// limit and how to raise it; the limit can be raised.
+TEST(SceneCrossChecks, DomainThatWouldHoldTooManyParticlesIsRefused) {
+  // The base scene's domain is 10 m x 5 m: about 6.4e8 sites at l0 = 3e-4 m.
+  EXPECT_TRUE(edit_fails("l0 = 0.1", "l0 = 0.0003", "lattice.l0",
+                         {"holds up to 6.42e+08 lattice sites", "lattice.max_particles = 5000000",
+                          "raise lattice.max_particles"}));
+  const Edited e = replace_line("l0 = 0.1", "l0 = 0.003\nmax_particles = 7000000");
+  EXPECT_NO_THROW(parse(e.text));
+}
+
 TEST(SceneCrossChecks, MaxwellCutoffLiesWellAboveTheBand) {
   EXPECT_TRUE(edit_fails("f1 = 1.0", "cutoff = 20.0", "damping.cutoff",
                          {"expected 0 (Rayleigh's dashpot) or at least 3 f2 = 30"}));

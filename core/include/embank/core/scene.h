@@ -59,9 +59,10 @@ enum class NumberDensity { kInterior, kParticle };
 
 struct LatticeSpec {
   double l0 = 0.0;                        ///< nearest-neighbour spacing [m], > 0
-  double re_ratio = 2.9;                  ///< influence radius re / l0, >= 1
+  double re_ratio = 2.9;                  ///< influence radius re / l0, in [1, 4]
   LatticeType type = LatticeType::kHexagonal;
   NumberDensity n0 = NumberDensity::kParticle;
+  int max_particles = 5000000;            ///< refuse a domain that could hold more sites
 };
 
 /// Simulation box. Particles leaving it stop the run. With periodic_x the x extent is
