@@ -221,6 +221,16 @@ int main(int argc, char** argv) {
       opt.threads = threads;
       opt.progress = !no_progress;
       auto summary = embank::app::run_scene(s, opt);
+      if (summary.value("status", "") == "interrupted") {  // stop at once: no analysis, no report
+        const auto& in = summary["interrupted"];
+        std::fprintf(stderr,
+                     "embank run: interrupted by %s at t = %.4g s (stage %s, step %lld); results so far: %s\n",
+                     in["signal"].get<std::string>().c_str(), in["t_s"].get<double>(),
+                     in["stage"].get<std::string>().c_str(), static_cast<long long>(in["step"].get<std::int64_t>()),
+                     summary["results"].get<std::string>().c_str());
+        if (json) std::cout << embank::json_text(summary) << std::endl;
+        return in["exit_code"].get<int>();
+      }
       try {  // the answers: performance check, residuals, screening, into summary.json too
         embank::app::AnalyseOptions ao;
         ao.results = std::filesystem::path(out_dir) / "results.h5";

@@ -1,9 +1,11 @@
 #include "run_driver.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <array>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -21,6 +23,36 @@ namespace embank::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// The signal (SIGINT, SIGTERM) that asked the run to stop; 0 while none has.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void request_stop(int sig) { g_stop_signal = sig; }
+
+/// While alive, SIGINT and SIGTERM ask the run to stop at the end of the current step
+/// instead of ending the process; the handler is installed once (SA_RESETHAND), so a
+/// second signal ends the process as usual. The previous handlers come back at the end.
+class StopOnSignal {
+ public:
+  StopOnSignal() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = request_stop;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopOnSignal() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
 
 /// Writes histories and snapshots, and shows progress on stderr.
 class RunObserver : public solver::Observer {
@@ -125,6 +157,7 @@ class RunObserver : public solver::Observer {
   void finish() {
     if (tty_) std::fprintf(stderr, "\n");
   }
+  bool stop_requested() const override { return g_stop_signal != 0; }
   int snapshots() const { return snapshots_; }
   double energy_error() const { return last_energy_error_; }
 
@@ -241,6 +274,8 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   if (!motions.empty()) summary["motions"] = motions;
   nlohmann::json stage_json = nlohmann::json::array();
   const auto t_steps = Clock::now();
+  const StopOnSignal stop_on_signal;
+  int stopped_by = 0;
   try {
     for (std::size_t k = 0; k < stages.size(); ++k) {
       const auto ts = Clock::now();
@@ -273,10 +308,32 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
         std::fprintf(stderr, "%s%s: %lld steps, t = %.3f s\n", tty ? "\n" : "", r.name.c_str(),
                      static_cast<long long>(r.steps), r.t_end);
       }
+      if (r.interrupted) {
+        j["interrupted"] = true;
+        stage_json.push_back(j);
+        stopped_by = g_stop_signal;
+        // A timed stage wrote its last state; an interrupted geostatic stage did not.
+        if (r.type == StageType::kGeostatic) obs.on_snapshot(sim);
+        break;
+      }
       stage_json.push_back(j);
     }
     obs.finish();
-    writer.set_attribute("status", "completed");
+    if (stopped_by != 0) {
+      const std::string name = stopped_by == SIGINT ? "SIGINT" : "SIGTERM";
+      writer.set_attribute("status", "interrupted");
+      writer.set_attribute("diagnosis", "interrupted by " + name + " at step " + std::to_string(sim.total_steps()) +
+                                            " (stage " + sim.stage() + ", t = " + std::to_string(sim.time()) + " s)");
+      summary["status"] = "interrupted";
+      summary["interrupted"] = {{"signal", name},
+                                {"exit_code", 128 + stopped_by},
+                                {"stage", sim.stage()},
+                                {"t_s", sim.time()},
+                                {"step", sim.total_steps()}};
+    } else {
+      writer.set_attribute("status", "completed");
+      summary["status"] = "completed";
+    }
   } catch (const RunError& e) {
     obs.finish();
     // Keep what happened: the last state, the histories and the diagnosis.

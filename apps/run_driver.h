@@ -23,7 +23,10 @@ struct RunOptions {
 postproc::RunHeader run_header(const Scene& scene, const geometry::ParticleLattice& lattice);
 
 /// Runs the scene; returns the summary (also written to DIR/summary.json). Throws
-/// RunError after flushing the results file when the run goes unstable.
+/// RunError after flushing the results file when the run goes unstable. SIGINT or SIGTERM
+/// during the stages stops the run at the end of the current step: the last state is
+/// written, the file's status is "interrupted", and the summary says so (`status`,
+/// `interrupted`: signal, exit_code 130 or 143, stage, t_s, step).
 nlohmann::json run_scene(const Scene& scene, const RunOptions& opt);
 
 }  // namespace embank::app

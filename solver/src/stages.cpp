@@ -47,6 +47,11 @@ StageResult Simulation::run_geostatic_stage(const StageSpec& stage, Observer* ob
     step(true, check);
     ++r.steps;
     if (obs && r.steps % 500 == 0) observe(*obs, [&](Observer& o) { o.on_progress(*this, 0.0); });
+    if (obs && obs->stop_requested()) {
+      r.interrupted = true;
+      r.converged = false;
+      return r;  // the state as it is: not re-referenced as a converged geostatic state
+    }
     if (check) {
       const EnergyState e = energy();
       r.force_ratio = max_unbalanced_ / mean_weight;
@@ -129,6 +134,10 @@ StageResult Simulation::run_timed_stage(const StageSpec& stage, Observer* obs) {
     }
     if (obs && (k % 256 == 255)) observe(*obs, [&](Observer& o) { o.on_progress(*this, t_end); });
     if (last) break;
+    if (obs && obs->stop_requested()) {
+      r.interrupted = true;
+      break;
+    }
   }
   if (settle) {
     r.max_speed = fastest();

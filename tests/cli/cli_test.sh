@@ -392,15 +392,29 @@ PY
       for i in $(seq 1 100); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
       if kill -0 $pid 2>/dev/null; then kill -KILL $pid; fail "$sig did not stop the run"; fi
       wait $pid 2>/dev/null
+      rc=$?
+      # SIGKILL ends the process where it is; SIGINT and SIGTERM stop the run cleanly at the
+      # end of a step: status "interrupted", summary.json, exit 128 + the signal.
+      case $sig in
+        KILL) want_rc=137; want_status=running ;;
+        INT) want_rc=130; want_status=interrupted ;;
+        TERM) want_rc=143; want_status=interrupted ;;
+      esac
+      [ $rc -eq $want_rc ] || fail "$sig: exit code $rc, expected $want_rc: $(cat "$tmp/run.err")"
+      if [ $sig != KILL ]; then
+        grep -q "interrupted by SIG$sig" "$tmp/run.err" || fail "$sig: no message: $(cat "$tmp/run.err")"
+        "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert o["status"]=="interrupted", o["status"]; assert o["interrupted"]["signal"]=="SIG"+sys.argv[2]; assert o["interrupted"]["t_s"]>0' \
+          "$tmp/k/summary.json" $sig || fail "$sig: summary.json of the interrupted run"
+      fi
       "$embank" report "$tmp/k/results.h5" -o "$tmp/k/report.html" --json >"$tmp/rep.json" 2>"$tmp/stderr" \
         || fail "$sig: no report of the stopped run: $(cat "$tmp/stderr")"
-      "$py" - "$tmp/k/report.html" "$tmp/k/analysis.json" <<'PY' || fail "$sig: report of the stopped run"
+      "$py" - "$tmp/k/report.html" "$tmp/k/analysis.json" $want_status <<'PY' || fail "$sig: report of the stopped run"
 import json, sys
 page = open(sys.argv[1], encoding="utf-8").read()
 a = json.load(open(sys.argv[2]))
-assert a["status"] == "running", a["status"]
+assert a["status"] == sys.argv[3], a["status"]
 assert a["snapshots"] >= 4, a["snapshots"]
-assert "stopped before it finished" in page
+assert ("stopped before it finished" in page) if sys.argv[3] == "running" else ("interrupted by SIG" in page)
 assert 'id="fig-section"' in page and 'id="fig-residual"' in page
 PY
     done

@@ -113,6 +113,8 @@ struct StageResult {
   bool converged = true;   ///< geostatic: tolerances met; settle: motion died out
   double force_ratio = 0.0, kinetic_ratio = 0.0;  ///< geostatic, at the end
   double max_speed = 0.0;  ///< settle: fastest soil particle relative to the base at the end [m/s]
+  /// The observer asked to stop (a signal): the stage ended after a whole step, early.
+  bool interrupted = false;
 };
 
 /// Wall time spent in each phase of the time loop since the simulation was built [s]
@@ -144,6 +146,9 @@ class Observer {
   virtual void on_snapshot(const Simulation&) {}
   /// Every few hundred steps, for progress displays.
   virtual void on_progress(const Simulation&, double t_end) { (void)t_end; }
+  /// Asked after every step: true ends the stage there (StageResult::interrupted), with
+  /// the state of a whole step, so the caller can write it out and stop.
+  virtual bool stop_requested() const { return false; }
 };
 
 /// Per-particle fields for output, in particle id order.
