@@ -5,8 +5,8 @@
 #include <fstream>
 #include <numeric>
 
-#include "embank/core/json_text.h"
 #include "embank/core/error.h"
+#include "embank/core/json_text.h"
 #include "embank/core/scene.h"
 #include "embank/postproc/failure_surface.h"
 #include "embank/postproc/residual.h"
@@ -14,6 +14,7 @@
 #include "embank/postproc/stability.h"
 #include "embank/seismic/newmark.h"
 #include "embank/seismic/spectrum.h"
+#include "output_dir.h"
 
 namespace embank::app {
 namespace {
@@ -266,7 +267,7 @@ json analyse_results(const AnalyseOptions& opt) {
 
   if (opt.write_files) {
     const std::filesystem::path dir = opt.out_dir.empty() ? opt.results.parent_path() : opt.out_dir;
-    std::filesystem::create_directories(dir / "histories");
+    make_output_dir(dir / "histories");
     std::vector<std::string> header{"time_s"};
     std::vector<std::vector<double>> cols{res.time};
     for (const postproc::DisplacementSeries& s : res.series) {

@@ -5,9 +5,10 @@
 #include <iostream>
 #include <sstream>
 
-#include "embank/core/json_text.h"
 #include "embank/calibration/calib_file.h"
 #include "embank/core/error.h"
+#include "embank/core/json_text.h"
+#include "output_dir.h"
 #include "report_command.h"
 
 namespace embank::app {
@@ -70,9 +71,7 @@ void write_calibration_outputs(const CalibrateOptions& opt, nlohmann::json& repo
     report.erase("plot");
     return;
   }
-  std::error_code ec;
-  std::filesystem::create_directories(opt.output_dir, ec);
-  if (ec) throw InputError(opt.output_dir.string(), 0, "-o", "cannot create the output directory: " + ec.message());
+  make_output_dir(opt.output_dir);
   const auto json_path = opt.output_dir / "calibration.json";
   const auto html_path = opt.output_dir / "calibration.html";
   {

@@ -11,13 +11,14 @@
 #include <fstream>
 #include <optional>
 
-#include "embank/core/json_text.h"
 #include "embank/core/error.h"
+#include "embank/core/json_text.h"
 #include "embank/core/version.h"
 #include "embank/geometry/build.h"
 #include "embank/postproc/results_writer.h"
 #include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
+#include "output_dir.h"
 
 namespace embank::app {
 namespace {
@@ -198,7 +199,7 @@ postproc::RunHeader run_header(const Scene& scene, const geometry::ParticleLatti
 
 nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   const auto t0 = Clock::now();
-  std::filesystem::create_directories(opt.out_dir);
+  make_output_dir(opt.out_dir);
   // The geometry module turns the scene's rectangles or section into particles (and adds a
   // section's walls and named monitors to the scene the solver runs).
   geometry::BuiltScene built = geometry::build_scene(scene);

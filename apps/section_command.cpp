@@ -9,6 +9,7 @@
 #include "embank/geometry/build.h"
 #include "embank/geometry/lattice.h"
 #include "embank/postproc/results_writer.h"
+#include "output_dir.h"
 
 namespace embank::app {
 
@@ -74,7 +75,7 @@ std::string fmt(const char* format, double v) {
 
 nlohmann::json section_command(const Scene& scene, const SectionOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::filesystem::create_directories(options.out_dir);
+  make_output_dir(options.out_dir);
   BuildOptions build;
   if (options.write_model && scene.geometry.source != GeometrySource::kRectangles) {
     build.model_files = {options.out_dir / "section.geo_unrolled", options.out_dir / "section.msh"};

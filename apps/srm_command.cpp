@@ -1,5 +1,6 @@
 #include "srm_command.h"
 
+#include "output_dir.h"
 #include "run_driver.h"
 
 #include <chrono>
@@ -24,7 +25,7 @@ nlohmann::json run_srm(const SrmOptions& opt) {
   so.materials = opt.materials;
   const auto res = solver::strength_reduction(built.scene, built.lattice, so);
   // The failure mechanism: displacement and plastic strain of the last failed run.
-  std::filesystem::create_directories(opt.out_dir);
+  make_output_dir(opt.out_dir);
   const auto h5 = opt.out_dir / "srm.h5";
   {
     postproc::ResultsWriter w(h5, run_header(input, built.lattice));

@@ -1102,6 +1102,40 @@ void check_particle_count(const Scene& s, const schema::Resolved& r, const std::
                        "lattice.max_particles if the machine has the memory");
 }
 
+/// The soil must start inside the domain (a particle outside it stops the run at its first
+/// step), and a periodic domain's period must be a whole number of lattice spacings (else
+/// the sites at one edge sit closer than l0 to the periodic images of those at the other).
+void check_domain(const Scene& s, const schema::Resolved& r, const std::string& source) {
+  const DomainSpec& d = s.domain;
+  for (std::size_t k = 0; k < s.bodies.size(); ++k) {
+    const BodySpec& b = s.bodies[k];
+    const std::string at = "bodies[" + std::to_string(k) + "].";
+    const auto outside = [&](const char* key, double value, const char* edge, double limit) {
+      throw InputError(source, r.line_of(at + key), at + key,
+                       "value " + format_number(value) + " lies outside the domain (" + edge + " " +
+                           format_number(limit) + "): the body must lie inside [" +
+                           format_number(d.x_min) + ", " + format_number(d.x_max) + "] x [" +
+                           format_number(d.y_min) + ", " + format_number(d.y_max) + "]");
+    };
+    if (b.x_min < d.x_min) outside("x_min", b.x_min, "domain.x_min", d.x_min);
+    if (b.x_max > d.x_max) outside("x_max", b.x_max, "domain.x_max", d.x_max);
+    if (b.y_min < d.y_min) outside("y_min", b.y_min, "domain.y_min", d.y_min);
+    if (b.y_max > d.y_max) outside("y_max", b.y_max, "domain.y_max", d.y_max);
+  }
+  if (!d.periodic_x) return;
+  const double l0 = s.lattice.l0;
+  const double period = d.x_max - d.x_min;
+  const double n = std::round(period / l0);
+  if (n >= 1.0 && std::abs(period - n * l0) <= 1e-9 * period) return;
+  throw InputError(source, r.line_of("domain.x_max"), "domain.x_max",
+                   "value " + format_number(d.x_max) +
+                       ": with periodic_x the period x_max - x_min = " + format_number(period) +
+                       " m must be a whole number of lattice spacings l0 = " + format_number(l0) +
+                       " m (the sites at one edge would sit closer than l0 to the "
+                       "periodic images of the other's); for example x_max = " +
+                       format_number(d.x_min + std::max(n, 1.0) * l0));
+}
+
 void check_geometry(const Scene& s, const schema::Resolved& r, const std::string& source) {
   const GeometrySpec& g = s.geometry;
   const std::string source_name = name_of(g.source, kGeometrySources);
@@ -1299,6 +1333,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name,
   check_damping_cutoff(scene, resolved, source_name);
   check_dilatancy(scene, resolved, source_name);
   check_particle_count(scene, resolved, source_name);
+  check_domain(scene, resolved, source_name);
   check_geometry(scene, resolved, source_name);
   check_stages(scene, resolved, source_name);
   check_detached(scene, resolved, source_name);
@@ -1327,6 +1362,7 @@ void validate_scene(const Scene& scene) {
   check_damping_cutoff(scene, resolved, source);
   check_dilatancy(scene, resolved, source);
   check_particle_count(scene, resolved, source);
+  check_domain(scene, resolved, source);
   check_geometry(scene, resolved, source);
   check_stages(scene, resolved, source);
   check_detached(scene, resolved, source);

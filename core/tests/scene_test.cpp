@@ -694,6 +694,28 @@ TEST(SceneCrossChecks, DomainThatWouldHoldTooManyParticlesIsRefused) {
   EXPECT_NO_THROW(parse(e.text));
 }
 
+// A body outside the domain would leave it at the first step ("run unstable"): refused at
+// the body's key. Walls may lie outside (a base under the domain's floor).
+TEST(SceneCrossChecks, BodiesLieInsideTheDomain) {
+  EXPECT_TRUE(edit_fails("x_max = 10.0", "x_max = 12.0", "bodies[0].x_max",
+                         {"lies outside the domain (domain.x_max 10)", "[0, 10] x [0, 5]"}, 2));
+  EXPECT_TRUE(edit_fails("y_min = 0.0", "y_min = -1.0", "bodies[0].y_min",
+                         {"lies outside the domain (domain.y_min 0)"}, 2));
+}
+
+// A periodic period that is not a whole number of spacings puts the sites of one edge
+// closer than l0 to the images of the other's: refused, with a period that works.
+TEST(SceneCrossChecks, PeriodicPeriodIsAWholeNumberOfSpacings) {
+  Edited e = replace_line("periodic_x = false", "periodic_x = true");
+  EXPECT_NO_THROW(parse(e.text));  // 10 m = 100 l0
+  const std::string domain_edge = "x_max = 10.0\n";
+  e.text.replace(e.text.find(domain_edge), domain_edge.size(), "x_max = 10.05\n");
+  EXPECT_TRUE(text_fails(
+      e.text, 11, "domain.x_max",
+      {"period x_max - x_min = 10.05 m must be a whole number of lattice spacings l0 = 0.1 m",
+       "for example x_max = 10"}));
+}
+
 TEST(SceneCrossChecks, MaxwellCutoffLiesWellAboveTheBand) {
   EXPECT_TRUE(edit_fails("f1 = 1.0", "cutoff = 20.0", "damping.cutoff",
                          {"expected 0 (Rayleigh's dashpot) or at least 3 f2 = 30"}));

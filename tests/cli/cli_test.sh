@@ -206,6 +206,14 @@ PY
     "$embank" verify nosuchcase >/dev/null 2>"$tmp/stderr"
     [ $? -eq 2 ] || fail "unknown verify case: expected exit 2"
     grep -q "patch" "$tmp/stderr" || fail "unknown case message does not list the cases"
+    # An output folder that cannot be created (under a file) is a usage error naming it.
+    touch "$tmp/a_file"
+    "$embank" run "$data/scenes/tiny.toml" -o "$tmp/a_file/out" --json >"$tmp/stdout" 2>"$tmp/stderr"
+    [ $? -eq 2 ] || fail "an output folder under a file: expected exit 2: $(cat "$tmp/stderr")"
+    grep -q "a_file/out" "$tmp/stderr" && grep -q "cannot create the output folder" "$tmp/stderr" \
+      || fail "the error does not name the folder: $(cat "$tmp/stderr")"
+    "$py" -c 'import json,sys; o=json.load(open(sys.argv[1])); assert o["exit_code"]==2 and o["key"]=="--output"' "$tmp/stdout" \
+      || fail "--json error object: $(cat "$tmp/stdout")"
     ;;
   check_json)
     "$embank" scene check "$data/scenes/tiny.toml" --json >"$tmp/stdout" || fail "scene check failed"
