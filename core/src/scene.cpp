@@ -217,7 +217,8 @@ const Section& scene_schema() {
           integer("max_particles", 5000000, ge(1), "-",
                   "largest number of lattice sites the domain may hold (its area over the "
                   "area of one site): a guard against an l0 that would exhaust the memory, "
-                  "about 2 kB per particle at re_ratio 2.9. Raise it for a larger run")
+                  "2.4 to 3.7 kB per particle at re_ratio 2.9 (docs/performance.md). Raise it "
+                  "for a larger run")
               .to(&LatticeSpec::max_particles),
       }};
   static const Section kDomain{
@@ -1098,7 +1099,7 @@ void check_particle_count(const Scene& s, const schema::Resolved& r, const std::
                        ", " + format_number(s.domain.y_max) + "] holds up to " + count +
                        " lattice sites at this spacing, more than lattice.max_particles = " +
                        std::to_string(s.lattice.max_particles) +
-                       " (about 2 kB each); use a larger l0 or a smaller domain, or raise "
+                       " (2.4 to 3.7 kB each); use a larger l0 or a smaller domain, or raise "
                        "lattice.max_particles if the machine has the memory");
 }
 
