@@ -150,7 +150,7 @@ def main(argv):
         # ---- scene summary
         parts.append("<h2>Scene</h2>")
         rows = [["results file", h5path], ["status", status], ["code version", f.attrs.get("code_version", "")],
-                ["created", f.attrs.get("created", "")]]
+                ["created", f["provenance"].attrs.get("created", "") if "provenance" in f else f.attrs.get("created", "")]]
         lat = scene.get("lattice", {})
         rows.append(["lattice", f"{lat.get('type', '')}, l0 = {lat.get('l0', '')} m"])
         geo = scene.get("geometry", {})

@@ -1,6 +1,7 @@
 #include "embank/postproc/results_writer.h"
 
 #include <hdf5.h>
+#include <unistd.h>
 
 #include <array>
 #include <charconv>
@@ -96,6 +97,13 @@ std::string iso8601_utc_now() {
   gmtime_r(&now, &utc);
   std::array<char, 32> buf{};
   std::strftime(buf.data(), buf.size(), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return buf.data();
+}
+
+/// The machine's name ("" when unknown).
+std::string host_name() {
+  std::array<char, 256> buf{};
+  if (gethostname(buf.data(), buf.size() - 1) != 0) return "";
   return buf.data();
 }
 
@@ -320,7 +328,12 @@ struct ResultsWriter::Impl {
                            &format_version);
     write_string_attribute(root, "/", "code_version", header.code_version);
     write_string_attribute(root, "/", "status", "running");
-    write_string_attribute(root, "/", "created", iso8601_utc_now());
+    // What differs between two runs of the same scene and build lives in /provenance, so
+    // that `h5diff --exclude-path /provenance` of two such files finds no difference.
+    Handle provenance = create_group(root, "provenance", "/provenance");
+    write_string_attribute(provenance.get(), "/provenance", "created", iso8601_utc_now());
+    write_string_attribute(provenance.get(), "/provenance", "host", host_name());
+    close_checked(provenance, "group /provenance");
 
     Handle scene = create_group(root, "scene", "/scene");
     write_string_attribute(scene.get(), "/scene", "toml", header.scene_toml);

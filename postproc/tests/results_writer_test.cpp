@@ -363,10 +363,13 @@ TEST(ResultsWriter, WritesEverythingAndReadsBackBitwise) {
   EXPECT_EQ(read_string_attribute(fid, "/", "code_version"), header.code_version);
   EXPECT_EQ(read_string_attribute(fid, "/", "status"), "completed");
   EXPECT_EQ(read_string_attribute(fid, "/", "diagnosis"), "none");
-  const std::string created = read_string_attribute(fid, "/", "created");
+  const std::string created = read_string_attribute(fid, "/provenance", "created");
   ASSERT_EQ(created.size(), 20u) << created;  // YYYY-MM-DDTHH:MM:SSZ
   EXPECT_EQ(created[10], 'T');
   EXPECT_EQ(created.back(), 'Z');
+  EXPECT_FALSE(read_string_attribute(fid, "/provenance", "host").empty());
+  // What differs between two runs of one scene is under /provenance only.
+  EXPECT_LE(H5Aexists_by_name(fid, "/", "created", H5P_DEFAULT), 0);
   EXPECT_EQ(read_string_attribute(fid, "/scene", "toml"), header.scene_toml);
   EXPECT_EQ(read_string_attribute(fid, "/scene", "json"), header.scene_json);
 

@@ -33,6 +33,13 @@ PY
     if command -v h5dump >/dev/null; then
       h5dump -a /status "$tmp/out/results.h5" | grep -q completed || fail "status attribute is not completed"
     fi
+    # A second run of the same scene, on 2 threads: the files differ only in /provenance.
+    if command -v h5diff >/dev/null; then
+      OMP_NUM_THREADS=2 "$embank" run "$data/scenes/tiny.toml" -o "$tmp/again" --no-report --no-progress >/dev/null 2>&1 \
+        || fail "second run failed"
+      h5diff --exclude-path /provenance "$tmp/out/results.h5" "$tmp/again/results.h5" >"$tmp/h5diff.txt" 2>&1 \
+        || fail "two runs of one scene differ outside /provenance: $(head -20 "$tmp/h5diff.txt")"
+    fi
     ;;
   unstable_exit1)
     "$embank" run "$data/scenes/unstable.toml" -o "$tmp/out" --no-progress >"$tmp/stdout" 2>"$tmp/stderr"
