@@ -12,6 +12,13 @@ endif()
 # Portable by default: no -march=native, no -ffast-math. Benchmarks may turn this on.
 option(EMBANK_NATIVE "Tune for this machine's CPU (-march=native); for benchmarks only" OFF)
 option(EMBANK_WERROR "Treat warnings as errors" OFF)
+# AddressSanitizer and UndefinedBehaviorSanitizer on every target (scripts/sanitize.sh):
+# any report ends the process with a non-zero status, so a test that triggers one fails.
+option(EMBANK_SANITIZE "Build with -fsanitize=address,undefined (tests only)" OFF)
+if(EMBANK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
