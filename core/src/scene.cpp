@@ -188,6 +188,42 @@ schema::Binding coordinate(std::size_t k) {
       [k](const MonitorSpec& m) { return json(m.position[k]); });
 }
 
+/// Tables with keys in common: the entries of each part, in order.
+std::vector<schema::Entry> joined(std::initializer_list<std::vector<schema::Entry>> parts) {
+  std::vector<schema::Entry> out;
+  for (const auto& p : parts) out.insert(out.end(), p.begin(), p.end());
+  return out;
+}
+
+/// The convergence keys of a geostatic stage, for [geostatic] (GeostaticSpec) and
+/// [[stages]] (StageSpec); `note` ends each doc.
+template <typename S>
+std::vector<schema::Entry> geostatic_keys(const std::string& note) {
+  return {real("local_damping", 0.8, between(0, true, 1, true), "-",
+               "Cundall's local damping coefficient alpha" + note)
+              .to(&S::local_damping),
+          real("force_tolerance", 1e-5, gt(0), "-",
+               "max |unbalanced force| / mean |m g| at convergence" + note)
+              .to(&S::force_tolerance),
+          real("kinetic_tolerance", 1e-10, gt(0), "-",
+               "kinetic energy / |work of gravity| at convergence" + note)
+              .to(&S::kinetic_tolerance),
+          integer("max_steps", 200000, ge(1), "-", "step limit" + note).to(&S::max_steps)};
+}
+
+/// The compliant-base keys of a wall (WallSpec) and of a section's base (BaseSpec).
+template <typename S>
+std::vector<schema::Entry> halfspace_keys() {
+  return {real("halfspace_vs", 0.0, ge(0), "m/s",
+               "compliant base: shear-wave speed of the half-space under the wall; > 0 makes "
+               "the wall move in x under the soil's force and a Lysmer-Kuhlemeyer dashpot, "
+               "driven by its motion as an outcrop motion (2 rho Vs v_incident); 0: rigid")
+              .to(compliant<S>(&CompliantSpec::halfspace_vs)),
+          real("halfspace_density", 0.0, ge(0), "kg/m3",
+               "compliant base: density of the half-space; 0: the wall material's")
+              .to(compliant<S>(&CompliantSpec::halfspace_density))};
+}
+
 // The declarations. Sections are function-local statics so that they are built in order
 // (a table entry points at its section) and only when first used.
 const Section& scene_schema() {
@@ -279,53 +315,30 @@ const Section& scene_schema() {
       .doc =
           "Optional gravity stage with local (Cundall) damping, run until both tolerances "
           "are met; displacements are then reset to zero.",
-      .entries = {
-          boolean("enabled", false, "run the geostatic stage before the dynamic one")
-              .to(&GeostaticSpec::enabled),
-          real("local_damping", 0.8, between(0, true, 1, true), "-",
-               "Cundall's local damping coefficient alpha")
-              .to(&GeostaticSpec::local_damping),
-          real("force_tolerance", 1e-5, gt(0), "-",
-               "max |unbalanced force| / mean |m g| at convergence")
-              .to(&GeostaticSpec::force_tolerance),
-          real("kinetic_tolerance", 1e-10, gt(0), "-",
-               "kinetic energy / |work of gravity| at convergence")
-              .to(&GeostaticSpec::kinetic_tolerance),
-          integer("max_steps", 200000, ge(1), "-", "step limit of the geostatic stage")
-              .to(&GeostaticSpec::max_steps),
-      }};
+      .entries =
+          joined({{boolean("enabled", false, "run the geostatic stage before the dynamic one")
+                       .to(&GeostaticSpec::enabled)},
+                  geostatic_keys<GeostaticSpec>("")})};
   static const Section kStage{
       .doc =
           "The stages of the run, in order. Without [[stages]] the run is the [geostatic] "
           "stage (when enabled) then a dynamic stage of time.duration; with them, "
           "geostatic.enabled must be false and time.duration 0. Time restarts at 0 at the "
           "first dynamic stage and runs on through later dynamic and settle stages.",
-      .entries =
-          {
-              choice("type", kRequired, names_of(kStageTypes),
-                     "geostatic: gravity with local damping to equilibrium, displacements reset; "
-                     "dynamic: the walls' motions with Rayleigh damping; settle: no input until "
-                     "the motion dies out")
-                  .to(named(&StageSpec::type, kStageTypes)),
-              real("local_damping", 0.8, between(0, true, 1, true), "-",
-                   "Cundall's local damping coefficient alpha (geostatic)")
-                  .to(&StageSpec::local_damping),
-              real("force_tolerance", 1e-5, gt(0), "-",
-                   "max |unbalanced force| / mean |m g| at convergence (geostatic)")
-                  .to(&StageSpec::force_tolerance),
-              real("kinetic_tolerance", 1e-10, gt(0), "-",
-                   "kinetic energy / |work of gravity| at convergence (geostatic)")
-                  .to(&StageSpec::kinetic_tolerance),
-              integer("max_steps", 200000, ge(1), "-", "step limit (geostatic)")
-                  .to(&StageSpec::max_steps),
-              real("duration", kRequired, gt(0), "s",
-                   "length (dynamic) or time limit (settle) of the stage")
-                  .to(&StageSpec::duration),
-              real("velocity_tolerance", 1e-3, gt(0), "m/s",
-                   "settle ends when no soil particle moves faster than this relative to the "
-                   "base (checked every 25 steps)")
-                  .to(&StageSpec::velocity_tolerance),
-          },
+      .entries = joined(
+          {{choice("type", kRequired, names_of(kStageTypes),
+                   "geostatic: gravity with local damping to equilibrium, displacements reset; "
+                   "dynamic: the walls' motions with Rayleigh damping; settle: no input until "
+                   "the motion dies out")
+                .to(named(&StageSpec::type, kStageTypes))},
+           geostatic_keys<StageSpec>(" (geostatic)"),
+           {real("duration", kRequired, gt(0), "s",
+                 "length (dynamic) or time limit (settle) of the stage")
+                .to(&StageSpec::duration),
+            real("velocity_tolerance", 1e-3, gt(0), "m/s",
+                 "settle ends when no soil particle moves faster than this relative to the "
+                 "base (checked every 25 steps)")
+                .to(&StageSpec::velocity_tolerance)}}),
       .discriminator = "type",
       .variants = {
           {.value = "geostatic",
@@ -564,26 +577,18 @@ const Section& scene_schema() {
       .doc =
           "Rectangles filled with wall particles (same lattice as the soil) that move "
           "rigidly.",
-      .entries = {
-          text("name", kRequired, "name of the wall").set_unique().to(&WallSpec::name),
-          text("material", kRequired, "elastic constants of the wall particles' bonds")
-              .set_reference("materials")
-              .to(&WallSpec::material),
-          real("x_min", kRequired, {}, "m", "left edge").to(&WallSpec::x_min),
-          real("x_max", kRequired, gt("x_min"), "m", "right edge").to(&WallSpec::x_max),
-          real("y_min", kRequired, {}, "m", "bottom edge").to(&WallSpec::y_min),
-          real("y_max", kRequired, gt("y_min"), "m", "top edge").to(&WallSpec::y_max),
-          schema::table("motion", kMotion, "prescribed motion; absent: fixed")
-              .to(&WallSpec::motion),
-          real("halfspace_vs", 0.0, ge(0), "m/s",
-               "compliant base: shear-wave speed of the half-space under the wall; > 0 makes "
-               "the wall move in x under the soil's force and a Lysmer-Kuhlemeyer dashpot, "
-               "driven by its motion as an outcrop motion (2 rho Vs v_incident); 0: rigid")
-              .to(compliant<WallSpec>(&CompliantSpec::halfspace_vs)),
-          real("halfspace_density", 0.0, ge(0), "kg/m3",
-               "compliant base: density of the half-space; 0: the wall material's")
-              .to(compliant<WallSpec>(&CompliantSpec::halfspace_density)),
-      }};
+      .entries =
+          joined({{text("name", kRequired, "name of the wall").set_unique().to(&WallSpec::name),
+                   text("material", kRequired, "elastic constants of the wall particles' bonds")
+                       .set_reference("materials")
+                       .to(&WallSpec::material),
+                   real("x_min", kRequired, {}, "m", "left edge").to(&WallSpec::x_min),
+                   real("x_max", kRequired, gt("x_min"), "m", "right edge").to(&WallSpec::x_max),
+                   real("y_min", kRequired, {}, "m", "bottom edge").to(&WallSpec::y_min),
+                   real("y_max", kRequired, gt("y_min"), "m", "top edge").to(&WallSpec::y_max),
+                   schema::table("motion", kMotion, "prescribed motion; absent: fixed")
+                       .to(&WallSpec::motion)},
+                  halfspace_keys<WallSpec>()})};
   static const Section kMonitor{
       .doc = "Points whose history is recorded; each snaps to the nearest soil particle.",
       .entries = {
@@ -688,23 +693,15 @@ const Section& scene_schema() {
       .doc =
           "The base: a layer of wall particles at least re thick outside the `base` curves, "
           "bonded to the soil, moving rigidly.",
-      .entries = {
-          text("material", "",
-               "material of the wall particles' bonds; empty: each wall particle takes the "
-               "material of the zone across the boundary segment it was built from")
-              .set_reference("materials")
-              .to(&BaseSpec::material),
-          schema::table("motion", kMotion, "prescribed motion of the base; absent: fixed")
-              .to(&BaseSpec::motion),
-          real("halfspace_vs", 0.0, ge(0), "m/s",
-               "compliant base: shear-wave speed of the half-space under the wall; > 0 makes "
-               "the wall move in x under the soil's force and a Lysmer-Kuhlemeyer dashpot, "
-               "driven by its motion as an outcrop motion (2 rho Vs v_incident); 0: rigid")
-              .to(compliant<BaseSpec>(&CompliantSpec::halfspace_vs)),
-          real("halfspace_density", 0.0, ge(0), "kg/m3",
-               "compliant base: density of the half-space; 0: the wall material's")
-              .to(compliant<BaseSpec>(&CompliantSpec::halfspace_density)),
-      }};
+      .entries = joined(
+          {{text("material", "",
+                 "material of the wall particles' bonds; empty: each wall particle takes the "
+                 "material of the zone across the boundary segment it was built from")
+                .set_reference("materials")
+                .to(&BaseSpec::material),
+            schema::table("motion", kMotion, "prescribed motion of the base; absent: fixed")
+                .to(&BaseSpec::motion)},
+           halfspace_keys<BaseSpec>()})};
   static const Section kSide{
       .doc =
           "A lateral side of the section (the `left` or `right` curves). free: no wall; fixed: "

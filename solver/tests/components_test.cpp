@@ -21,53 +21,23 @@
 #include "integrator.h"
 #include "monitors.h"
 #include "sides.h"
+#include "test_scenes.h"
 #include "walls.h"
 
 namespace embank::solver {
 namespace {
 
-MaterialSpec material(const std::string& model) {
-  MaterialSpec m;
-  m.name = "soil";
-  m.model = model;
-  m.youngs_modulus = 2e7;
-  m.poisson_ratio = 0.3;
-  m.density = 1800.0;
-  m.cohesion = 10e3;
-  m.friction_angle = 30.0;
-  return m;
-}
-
-/// A soil layer 6 m x 3 m at l0 = 0.5 m on a base wall moving at `base_velocity` in x
-/// (constant from t = 0), undamped, without gravity, sides or monitors.
+/// The shared soil layer at l0 = 0.5 m (c = 10 kPa, phi = 30 deg when plastic) on a base
+/// moving at `base_velocity` in x (constant from t = 0), undamped, without gravity.
 Scene layer(double base_velocity = 0.0, const std::string& model = "linear_elastic") {
-  Scene s;
-  s.lattice.l0 = 0.5;
-  s.materials.push_back(material(model));
-  s.domain = {-20.0, 20.0, -10.0, 10.0, false};
-  BodySpec b;
-  b.name = "layer";
-  b.material = "soil";
-  b.x_min = -3.0;
-  b.x_max = 3.0;
-  b.y_min = 0.0;
-  b.y_max = 3.0;
-  s.bodies.push_back(b);
-  WallSpec w;
-  w.name = "base";
-  w.material = "soil";
-  w.x_min = -3.0;
-  w.x_max = 3.0;
-  w.y_min = -2.0;
-  w.y_max = 0.0;
+  MotionSpec motion;
   if (base_velocity != 0.0) {
-    w.motion.type = MotionType::kTable;
-    w.motion.quantity = MotionQuantity::kVelocity;
-    w.motion.table = {{0.0, base_velocity}, {100.0, base_velocity}};
+    motion.type = MotionType::kTable;
+    motion.quantity = MotionQuantity::kVelocity;
+    motion.table = {{0.0, base_velocity}, {100.0, base_velocity}};
   }
-  s.walls.push_back(w);
-  s.physics.gravity = {0.0, 0.0};
-  return s;
+  return testing::soil_layer(
+      0.5, testing::make_material("soil", model, 2e7, 0.3, 1800.0, 10e3, 30.0), motion);
 }
 
 std::unique_ptr<SolverState> state_of(const Scene& s) {

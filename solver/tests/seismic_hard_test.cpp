@@ -12,23 +12,12 @@
 #include "embank/core/error.h"
 #include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
-#include "test_stages.h"
+#include "test_scenes.h"
 
 namespace embank::solver {
 namespace {
 
-MaterialSpec make_material(const std::string& name, const std::string& model, double e, double nu, double rho,
-                           double c = 0.0, double phi = 0.0) {
-  MaterialSpec m;
-  m.name = name;
-  m.model = model;
-  m.youngs_modulus = e;
-  m.poisson_ratio = nu;
-  m.density = rho;
-  m.cohesion = c;
-  m.friction_angle = phi;
-  return m;
-}
+using testing::make_material;
 
 using testing::stage;
 

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "embank/solver/simulation.h"
-#include "test_stages.h"
+#include "test_scenes.h"
 
 namespace embank::solver {
 namespace {

@@ -8,52 +8,21 @@
 #include "embank/core/error.h"
 #include "embank/seismic/base_motion.h"
 #include "embank/solver/simulation.h"
-#include "test_stages.h"
+#include "test_scenes.h"
 
 namespace embank::solver {
 namespace {
 
-MaterialSpec make_material(const std::string& name, const std::string& model, double e, double nu, double rho,
-                           double c = 0.0, double phi = 0.0) {
-  MaterialSpec m;
-  m.name = name;
-  m.model = model;
-  m.youngs_modulus = e;
-  m.poisson_ratio = nu;
-  m.density = rho;
-  m.cohesion = c;
-  m.friction_angle = phi;
-  return m;
-}
+using testing::make_material;
 
-/// A soil layer on a base wall; `motion` drives the base.
+/// The shared soil layer with a monitor on top and Rayleigh damping; `motion` drives the base.
 Scene layer_scene(double l0, const MotionSpec& motion) {
-  Scene s;
-  s.lattice.l0 = l0;
-  s.materials.push_back(make_material("soil", "linear_elastic", 2e7, 0.3, 1800.0));
-  s.domain = {-20.0, 20.0, -10.0, 10.0, false};
-  BodySpec b;
-  b.name = "layer";
-  b.material = "soil";
-  b.x_min = -3.0;
-  b.x_max = 3.0;
-  b.y_min = 0.0;
-  b.y_max = 3.0;
-  s.bodies.push_back(b);
-  WallSpec w;
-  w.name = "base";
-  w.material = "soil";
-  w.x_min = -3.0;
-  w.x_max = 3.0;
-  w.y_min = -4.0 * l0;
-  w.y_max = 0.0;
-  w.motion = motion;
-  s.walls.push_back(w);
+  Scene s =
+      testing::soil_layer(l0, make_material("soil", "linear_elastic", 2e7, 0.3, 1800.0), motion);
   MonitorSpec m;
   m.name = "top";
   m.position = {0.0, 3.0};
   s.monitors.push_back(m);
-  s.physics.gravity = {0.0, 0.0};
   s.damping.ratio = 0.05;
   s.damping.f1 = 2.0;
   s.damping.f2 = 20.0;
