@@ -7,8 +7,11 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <string>
 
+#include "embank/postproc/liquefaction.h"
 #include "embank/postproc/stability.h"
+#include "embank/solver/pore_generation.h"
 #include "embank/solver/seepage.h"
 #include "embank/solver/simulation.h"
 #include "embank/solver/water.h"
@@ -301,6 +304,137 @@ std::vector<Row> run_bishop_water(bool quick) {
   return rows;
 }
 
+/// Undrained cyclic simple shear of a saturated liquefiable sand (docs/liquefaction.md,
+/// "Verification"): a laterally periodic column 2 m high, under water to its top, shaken at
+/// its base by a 1 Hz sine acceleration from rest; at 1 Hz against its 7.75 Hz first mode
+/// it moves almost rigidly, so tau / sigma'_v0 is uniform, rho_sat a / (rho' g). The
+/// uniform cycles to r_u = 1 of the layer (the median particle of the interior) give the
+/// CRR of 15 cycles the run implies, CSR (N / 15)^b, against Idriss and Boulanger's CRR_15
+/// (2008, with K_sigma); the CSR the layer carried is the amplitude of the mean shear stress
+/// of the mid-height row over its sigma'_v0 (cycles 1 to 3, against the elastic column's);
+/// the r_u of the median particle at half the run's cycles against the Seed-Martin-Lysmer
+/// curve at D = 1/2 (a half cycle moves r_u by up to 0.05 there at CSR = 1.3 CRR_15: the
+/// tolerance 0.08 is that quantum and a half).
+std::vector<Row> run_liquefaction_element(bool quick) {
+  std::vector<Row> rows;
+  const double f = 1.0, rho_sat = 2000.0, rho_w = 1000.0, g = 9.81, b = 0.34;
+  struct Run {
+    double n160, level;
+    int rows;
+  };
+  std::vector<Run> runs;
+  if (quick) {
+    runs.push_back({15.0, 1.0, 8});
+  } else {
+    for (const double n : {8.0, 15.0, 25.0})
+      for (const double k : {0.8, 1.0, 1.3}) runs.push_back({n, k, 8});
+    runs.push_back({15.0, 1.0, 12});
+    runs.push_back({15.0, 1.0, 16});
+  }
+  for (const Run& run : runs) {
+    const double crr15 = postproc::cyclic_resistance_ratio(run.n160) * 1.1;  // K_sigma, capped at 1.1
+    const double csr = run.level * crr15;
+    const double a = csr * (rho_sat - rho_w) / rho_sat * g;
+    const double nl = solver::cycles_to_liquefaction(csr, crr15, b);
+    ColumnSetup c;
+    c.height = 2.0;
+    c.rows = run.rows;
+    c.vs = 62.0;
+    c.density = rho_sat;
+    Scene s = column_scene(c);
+    s.physics.gravity = {0.0, -g};
+    MaterialSpec& m = s.materials[0];
+    m.model = "drucker_prager";
+    m.friction_angle = 30.0;
+    m.cutting = false;
+    m.liquefiable = true;
+    m.n1_60 = run.n160;
+    s.geostatic.enabled = true;
+    s.geostatic.max_steps = 400000;
+    s.water.model = PorePressureModel::kPhreatic;
+    s.water.phreatic_line = {{s.domain.x_min, c.height}, {s.domain.x_max, c.height}};
+    s.time.duration = std::min(60.0, 1.5 * nl / f + 4.0);
+    MotionSpec& mo = s.walls[0].motion;
+    mo.quantity = MotionQuantity::kAcceleration;
+    mo.type = MotionType::kSine;
+    mo.amplitude = a;
+    mo.frequency = f;
+    s.damping.ratio = 0.02;
+    s.damping.f1 = 1.0;
+    s.damping.f2 = 10.0;
+    s.time.courant = 1.0;
+    s.output.history_interval = 0.01;
+    const auto t0 = std::chrono::steady_clock::now();
+    water::resolve_water(s);
+    Simulation sim(s);
+    sim.run_geostatic(nullptr);
+    // The mid-height row's mean shear stress and its sigma'_v0.
+    struct RowStress : solver::Observer {
+      std::vector<std::size_t> row, interior;
+      double sigma_v0 = 0.0, amplitude = 0.0;
+      std::vector<std::pair<double, double>> ru;  ///< (t, median r_u of the interior)
+      void on_history(const Simulation& sm) override {
+        solver::SnapshotFields o;
+        sm.snapshot_fields(o);
+        std::vector<double> r;
+        for (const std::size_t i : interior) r.push_back(o.ru[i]);
+        std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
+        ru.emplace_back(sm.time(), r[r.size() / 2]);
+        if (sm.time() < 1.0 || sm.time() > 3.0) return;
+        double tau = 0.0;
+        for (const std::size_t i : row) tau += o.stress[4 * i + 2];
+        amplitude = std::max(amplitude, std::abs(tau) / static_cast<double>(row.size()));
+      }
+    } mid;
+    {
+      const auto& ps = sim.particles();
+      double best = HUGE_VAL;
+      for (std::size_t i = 0; i < ps.size(); ++i)
+        if (ps.is_soil(i)) best = std::min(best, std::abs(ps.x0[i].y() - 0.5 * c.height));
+      for (std::size_t i = 0; i < ps.size(); ++i)
+        if (ps.is_soil(i) && std::abs(ps.x0[i].y() - 0.5 * c.height) < best + 1e-9) mid.row.push_back(i);
+      const double re = s.lattice.re_ratio * s.lattice.l0;
+      for (std::size_t i = 0; i < ps.size(); ++i)
+        if (ps.is_soil(i) && ps.x0[i].y() >= re && ps.x0[i].y() <= c.height - re) mid.interior.push_back(i);
+      solver::SnapshotFields o;
+      sim.snapshot_fields(o);
+      for (const std::size_t i : mid.row) mid.sigma_v0 -= o.stress[4 * i + 1] / static_cast<double>(mid.row.size());
+    }
+    sim.run_dynamic(&mid);
+    solver::SnapshotFields out;
+    sim.snapshot_fields(out);
+    const auto& ps = sim.particles();
+    std::vector<double> times;
+    for (const std::size_t i : mid.interior) times.push_back(out.t_liquefied[i] >= 0.0 ? out.t_liquefied[i] : HUGE_VAL);
+    std::sort(times.begin(), times.end());
+    const double t_liq = times.empty() ? HUGE_VAL : times[times.size() / 2];
+    const double cycles = std::isfinite(t_liq) ? t_liq * f : 0.0;
+    const double csr_layer = mid.amplitude / mid.sigma_v0;
+    const double crr_run = cycles > 0.0 ? csr_layer * std::pow(cycles / 15.0, b) : 0.0;
+    double ru_half = 0.0;
+    for (const auto& [t, r] : mid.ru)
+      if (t <= 0.5 * t_liq) ru_half = r;
+    const std::string what = "(N1)60 = " + std::to_string(static_cast<int>(run.n160)) + ", CSR = " +
+                             std::to_string(run.level).substr(0, 3) + " CRR_15: ";
+    const double wall = seconds_since(t0);
+    // The elastic column's steady response: tau(z) / tau_rigid(z) = sin(k z) / (k z) / cos(k H),
+    // k = omega / v_s, z the depth (1.019 at mid-height).
+    const double k = 2.0 * std::numbers::pi * f / c.vs, depth = c.height - ps.x0[mid.row.front()].y();
+    const double elastic = std::sin(k * depth) / (k * depth) / std::cos(k * c.height);
+    rows.push_back(make_row("liquefaction_element",
+                            what + "CSR the mid-height row carried vs the elastic column's (rel)", s.lattice.l0,
+                            ps.size(), sim.total_steps(), wall, csr_layer, csr * elastic, 0.1));
+    rows.push_back(make_row("liquefaction_element",
+                            what + "CRR of 15 cycles from the cycles to r_u = 1 vs Idriss-Boulanger (rel)", s.lattice.l0,
+                            ps.size(), sim.total_steps(), wall, crr_run, crr15, 0.15));
+    rows.push_back(make_row("liquefaction_element",
+                            what + "r_u at half the cycles to r_u = 1 vs Seed-Martin-Lysmer at D = 1/2 (abs)",
+                            s.lattice.l0, ps.size(), sim.total_steps(), wall, ru_half,
+                            solver::pore_pressure_ratio(0.5), 0.08, true));
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::vector<Case> water_cases() {
@@ -321,6 +455,10 @@ std::vector<Case> water_cases() {
        "Bishop with water against charts: GL1999 slope submerged (Morgenstern 1963, 1.85) and in slow "
        "drawdown (their FE, least 1.30), Smith ex. 13.9 with ru = 0.35 (Bishop-Morgenstern 1960, 1.35)",
        run_bishop_water},
+      {"liquefaction_element",
+       "undrained cyclic simple shear of a saturated periodic column, (N1)60 = 8, 15, 25 at 0.8, 1, 1.3 CRR_15: "
+       "cycles to r_u = 1 as the CRR of 15 cycles against Idriss and Boulanger (2008)",
+       run_liquefaction_element},
       {"water_slope",
        "infinite slope 1:3, phi = 30 deg, c = 0 by Bishop: submerged tan(phi)/tan(beta), parallel "
        "seepage (gamma'/gamma_sat) tan(phi)/tan(beta) (docs/water.md)",

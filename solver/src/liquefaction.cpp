@@ -1,5 +1,7 @@
 #include "liquefaction.h"
 
+#include "embank/solver/mps_elastic.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -36,6 +38,9 @@ Liquefaction::Liquefaction(SolverState& s) {
     particles_.push_back(p);
   }
   if (particles_.empty()) return;
+  slot_.assign(ps.size(), -1);
+  for (std::size_t k = 0; k < particles_.size(); ++k) slot_[particles_[k].i] = static_cast<std::int32_t>(k);
+  ratio_.assign(particles_.size(), 0.0);
   PlasticState& st = s.materials->state();
   st.excess.assign(ps.size(), 0.0);
   st.residual.assign(ps.size(), 0.0);
@@ -46,7 +51,6 @@ void Liquefaction::initialise(SolverState& s) {
   PlasticState& st = s.materials->state();
   for (Particle& p : particles_) {
     p.sigma_v0 = std::max(-st.shear[2 * p.i + 1], 1.0);
-    p.tau0 = st.shear[2 * p.i];
     p.crr15 = cyclic_resistance_ratio(p.n160cs) * overburden_k_sigma(p.sigma_v0, p.n160cs);
     p.counter = CycleCounter{};
     p.ru = 0.0;
@@ -67,15 +71,43 @@ void Liquefaction::end_of_step(SolverState& s, StepContext& c) {
   const double t = s.time;
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Particle& p = particles_[static_cast<std::size_t>(k)];
+    ratio_[static_cast<std::size_t>(k)] = st.shear[2 * p.i] / p.sigma_v0;
+  }
+  const MpsElasticOperator& op = *s.op;
+  const auto& bonds = op.bonds();
+  const auto& offset = op.offset();
+  const double re = op.re();
+  // The stress ratio the counter sees is the kernel mean over the particle and its bonded
+  // neighbours in the counted set (the particle weighted as its nearest neighbour): the
+  // single particle's stress carries a particle-scale scatter that the continuum
+  // relation of the counting should not see.
+  smooth_.resize(ratio_.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const Particle& p = particles_[static_cast<std::size_t>(k)];
+    double sum = 0.0, wsum = 0.0, wmax = 0.0;
+    for (auto q = offset[p.i]; q < offset[p.i + 1]; ++q) {
+      if (!op.bond_alive(static_cast<std::size_t>(q))) continue;
+      const Bond& b = bonds[static_cast<std::size_t>(q)];
+      const std::int32_t other = slot_[static_cast<std::size_t>(b.j)];
+      if (other < 0) continue;
+      const double w = mps_weight(std::hypot(b.r0x, b.r0y), re);
+      sum += w * ratio_[static_cast<std::size_t>(other)];
+      wsum += w;
+      wmax = std::max(wmax, w);
+    }
+    if (wmax == 0.0) wmax = 1.0;
+    smooth_[static_cast<std::size_t>(k)] = (sum + wmax * ratio_[static_cast<std::size_t>(k)]) / (wsum + wmax);
+  }
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
     Particle& p = particles_[static_cast<std::size_t>(k)];
     if (!std::isfinite(p.crr15)) continue;
-    if (count_sample(p.counter, (st.shear[2 * p.i] - p.tau0) / p.sigma_v0, p.crr15)) {
+    if (count_sample(p.counter, smooth_[static_cast<std::size_t>(k)], p.crr15)) {
       p.ru = pore_pressure_ratio(p.counter.damage);
       st.excess[p.i] = p.ru * p.sigma_v0;
-      if (p.ru >= 1.0 && p.t_liquefied < 0.0) {
-        p.t_liquefied = t;
-        p.csr_at_liquefaction = p.counter.peak_sum / p.counter.half_cycles;
-      }
+      if (p.ru >= 1.0 && p.t_liquefied < 0.0) p.t_liquefied = t;
     }
   }
 }
@@ -86,13 +118,9 @@ std::vector<double> Liquefaction::ratio(std::size_t n) const {
   return out;
 }
 
-std::vector<double> Liquefaction::mean_csr(std::size_t n) const {
+std::vector<double> Liquefaction::cyclic_stress_ratio(std::size_t n) const {
   std::vector<double> out(n, 0.0);
-  for (const Particle& p : particles_) {
-    out[p.i] = p.t_liquefied >= 0.0 ? p.csr_at_liquefaction
-               : p.counter.half_cycles > 0 ? p.counter.peak_sum / p.counter.half_cycles
-                                          : 0.0;
-  }
+  for (const Particle& p : particles_) out[p.i] = 0.65 * p.counter.peak_max;
   return out;
 }
 

@@ -12,6 +12,7 @@
 // Undrained: no dissipation. Geostatic stages generate nothing.
 // Joins kEndOfStep. Registered when the scene has water and a liquefiable plastic material.
 
+#include <cstdint>
 #include <vector>
 
 #include "component.h"
@@ -26,7 +27,7 @@ class Liquefaction : public Component {
   const char* name() const override { return "liquefaction"; }
   unsigned phases() const override { return kEndOfStep; }
   void end_of_step(SolverState& s, StepContext& c) override;
-  /// sigma'_v0, tau_0, CRR_15 and the residual strength of each particle from the state
+  /// sigma'_v0, CRR_15 and the residual strength of each particle from the state
   /// the geostatic stage left; the counters restart.
   void end_geostatic(SolverState& s) override;
 
@@ -34,8 +35,9 @@ class Liquefaction : public Component {
   /// Per particle of the set (0 elsewhere): r_u, and the time r_u reached 1 (-1: never).
   std::vector<double> ratio(std::size_t n) const;
   std::vector<double> liquefied_at(std::size_t n) const;
-  /// The mean amplitude ratio of the half cycles counted until r_u reached 1 (or so far).
-  std::vector<double> mean_csr(std::size_t n) const;
+  /// The practice's CSR of the motion so far: 0.65 times the largest half-cycle amplitude
+  /// ratio (the simplified procedure's 0.65 tau_max / sigma'_v0, for the screening beside it).
+  std::vector<double> cyclic_stress_ratio(std::size_t n) const;
   const std::vector<double>& excess(const SolverState& s) const { return s.materials->state().excess; }
 
  private:
@@ -43,12 +45,14 @@ class Liquefaction : public Component {
   struct Particle {
     std::size_t i = 0;
     double n160cs = 0.0, sr_ratio = 0.0, tan_phi = 0.0;
-    double sigma_v0 = 0.0, tau0 = 0.0, crr15 = 0.0;
+    double sigma_v0 = 0.0, crr15 = 0.0;
     CycleCounter counter;
     double ru = 0.0, t_liquefied = -1.0;
-    double csr_at_liquefaction = 0.0;  ///< mean half-cycle amplitude when r_u reached 1
   };
   std::vector<Particle> particles_;
+  std::vector<std::int32_t> slot_;  ///< per particle of the set: its index in particles_, -1 if none
+  std::vector<double> ratio_;       ///< per counted particle: tau / sigma'_v0 of this step
+  std::vector<double> smooth_;      ///< ratio_ averaged over the particle's neighbourhood
   bool initialised_ = false;
 };
 

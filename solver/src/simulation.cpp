@@ -252,7 +252,7 @@ void Simulation::snapshot_fields(SnapshotFields& out) const {
   out.t_liquefied.clear();
   out.cyclic_stress_ratio.clear();
   if (const Liquefaction* l = components_->liquefaction) {
-    out.cyclic_stress_ratio = l->mean_csr(n);
+    out.cyclic_stress_ratio = l->cyclic_stress_ratio(n);
     out.excess_pore_pressure = l->excess(s);
     for (std::size_t i = 0; i < n; ++i) out.pore_pressure[i] += out.excess_pore_pressure[i];
     out.ru = l->ratio(n);

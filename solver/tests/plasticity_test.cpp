@@ -422,25 +422,47 @@ namespace embank::solver {
 namespace {
 
 // Uniform cycles at CSR reach r_u = 1 after N_L = 15 (CRR_15 / CSR)^(1/b) cycles, exactly
-// (to the sampling of the half cycles), at three CSR levels; at 15 cycles CSR = CRR_15.
+// to the sampling, at three CSR levels, about any mean: the first half cycle (from the
+// mean to the first peak) has half the amplitude, every later one the full; at 15 cycles
+// CSR = CRR_15.
 TEST(PoreGeneration, UniformCyclesReachLiquefactionAfterNL) {
   const double crr15 = 0.12;
-  for (const double csr : {0.08, 0.12, 0.2}) {
-    CycleCounter c;
-    // The largest sample of a half cycle is csr cos(pi / 64).
-    const double nl = cycles_to_liquefaction(csr * std::cos(M_PI / 64.0), crr15);
-    int cycles = 0;
-    for (int k = 0; k < 200000 && c.damage < 1.0; ++k) {
-      const double t = (k + 0.5) / 64.0;  // 64 samples a cycle
-      if (count_sample(c, csr * std::sin(2.0 * M_PI * t), crr15)) cycles = c.half_cycles;
+  for (const double mean : {0.0, 0.3}) {
+    for (const double csr : {0.08, 0.12, 0.2}) {
+      CycleCounter c;
+      // 64 samples a cycle, one on each peak.
+      const double nl = cycles_to_liquefaction(csr, crr15);
+      int half = 0;
+      for (int k = 0; k < 400000 && c.damage < 1.0; ++k) {
+        if (count_sample(c, mean + csr * std::sin(2.0 * M_PI * k / 64.0), crr15)) half = c.half_cycles;
+      }
+      // D after h half cycles: 0.5 / N_L(csr / 2) + (h - 1) 0.5 / N_L(csr).
+      const double first = 0.5 / cycles_to_liquefaction(0.5 * csr, crr15);
+      const double expected = 1.0 + 2.0 * nl * (1.0 - first);  // half cycles to D = 1, real
+      EXPECT_EQ(half, static_cast<int>(std::ceil(expected - 1e-9))) << "csr " << csr << " mean " << mean;
+      EXPECT_NEAR(c.peak_max, csr, 1e-12);
     }
-    EXPECT_NEAR(0.5 * cycles, nl, 0.5 + 1e-9) << "csr " << csr;
   }
   EXPECT_NEAR(cycles_to_liquefaction(crr15, crr15), 15.0, 1e-12);
   // The Seed-Martin-Lysmer curve: r_u(0.5) about 0.5 ... and its end points.
   EXPECT_EQ(pore_pressure_ratio(0.0), 0.0);
   EXPECT_EQ(pore_pressure_ratio(1.0), 1.0);
   EXPECT_NEAR(pore_pressure_ratio(std::pow(0.5, 0.7)), 0.5, 1e-12);
+}
+
+// Ripples smaller than the gate are not half cycles; a drifting mean does not count.
+TEST(PoreGeneration, ReversalCountingIgnoresRipplesAndDrift) {
+  const double crr15 = 0.2;
+  CycleCounter c;
+  for (int k = 0; k <= 64 * 10; ++k) {
+    const double t = k / 64.0;
+    // 10 cycles of 0.1 about a mean drifting by 0.5, with a 20 Hz ripple of 0.004 (under
+    // the gate 0.01).
+    count_sample(c, 0.05 * t + 0.1 * std::sin(2.0 * M_PI * t) + 0.004 * std::sin(2.0 * M_PI * 20.0 * t), crr15);
+  }
+  EXPECT_EQ(c.half_cycles, 20);  // one at each of the 20 peaks (the first from the start)
+  // Each full half cycle's range is 0.2 less or more the drift over half a period.
+  EXPECT_NEAR(c.peak_max, 0.1 + 0.05 * 0.25 + 0.004, 0.01);
 }
 
 }  // namespace

@@ -1,9 +1,8 @@
 #pragma once
 // Excess pore pressure of saturated sand under cyclic shear, by cycle counting on the
 // pore-pressure growth curve (docs/liquefaction.md, "Excess pore pressure"):
-//  * each half cycle of the horizontal-plane shear stress about its static value,
-//    tau - tau_0, ends when it changes sign; its amplitude ratio is CSR = max |tau - tau_0|
-//    / sigma'_v0 over the half cycle;
+//  * a half cycle of the horizontal-plane shear stress runs from one reversal of tau to the
+//    next (count_sample); its amplitude ratio is CSR = half its range / sigma'_v0;
 //  * damage (Miner's rule): D += 1 / (2 N_L(CSR)), N_L the uniform cycles to liquefaction,
 //    CRR(N) = CRR_15 (N / 15)^(-b), so N_L = 15 (CRR_15 / CSR)^(1/b), b = 0.34 (Idriss 1999,
 //    the slope behind the magnitude scaling of Idriss and Boulanger 2008: M 7.5 is 15
@@ -43,11 +42,13 @@ inline double overburden_k_sigma(double sigma_v_eff, double n) {
 inline double relative_density_spt(double n) { return std::sqrt(std::min(n, 46.0) / 46.0); }
 
 struct CycleCounter {
-  double damage = 0.0;   ///< D = sum of N / N_L
-  double peak = 0.0;     ///< largest |tau - tau_0| / sigma'_v0 of the open half cycle
-  int sign = 0;          ///< sign of tau - tau_0 in the open half cycle (0: none yet)
+  double damage = 0.0;    ///< D = sum of N / N_L
   int half_cycles = 0;
-  double peak_sum = 0.0; ///< sum of the closed half cycles' amplitudes (their mean: peak_sum / half_cycles)
+  double peak_max = 0.0;  ///< the largest amplitude of a closed half cycle
+  double last = 0.0;      ///< the last reversal (at the start: the first sample)
+  double extreme = 0.0;   ///< the extreme of the open half cycle
+  int direction = 0;      ///< +1 rising, -1 falling, 0 before the first half cycle opens
+  bool started = false;
 };
 
 /// Cycles to liquefaction at amplitude ratio csr for a curve through crr15 at 15 cycles.
@@ -62,22 +63,43 @@ inline double pore_pressure_ratio(double damage, double alpha = 0.7) {
   return 0.5 + std::asin(2.0 * std::pow(damage, 1.0 / alpha) - 1.0) / M_PI;
 }
 
-/// One sample of the stress ratio x = (tau - tau_0) / sigma'_v0: closes the half cycle when
-/// x changes sign (adding its damage), tracks the peak. Returns true when a half cycle closed.
+/// The default hysteresis gate of count_sample, as a fraction of CRR_15: a half cycle of
+/// amplitude 0.05 CRR_15 does (0.05)^(1/b) = 1.5e-4 of the damage of one at CRR_15.
+inline constexpr double kReversalGate = 0.05;
+
+/// One sample of the stress ratio x = tau / sigma'_v0, counted by reversals: a half cycle
+/// runs from one reversal of x to the next, and its amplitude is half its range, so a
+/// drifting or static mean of tau does not count (Miner's damage is added when it closes).
+/// A reversal is accepted once x has come back from the extreme by more than the gate
+/// (kReversalGate CRR_15; a hysteresis filter), so ripples smaller than that are not half
+/// cycles. Returns true when a half cycle closed.
 inline bool count_sample(CycleCounter& c, double x, double crr15, double b = 0.34) {
-  const int s = x > 0.0 ? 1 : (x < 0.0 ? -1 : 0);
-  if (s == 0) return false;
-  bool closed = false;
-  if (c.sign != 0 && s != c.sign) {
-    c.damage += 0.5 / cycles_to_liquefaction(c.peak, crr15, b);
-    ++c.half_cycles;
-    c.peak_sum += c.peak;
-    c.peak = 0.0;
-    closed = true;
+  const double gate = kReversalGate * crr15;
+  if (!c.started) {
+    c.started = true;
+    c.last = c.extreme = x;
+    return false;
   }
-  c.sign = s;
-  c.peak = std::fmax(c.peak, std::fabs(x));
-  return closed;
+  if (c.direction == 0) {
+    if (std::fabs(x - c.last) > gate) {
+      c.direction = x > c.last ? 1 : -1;
+      c.extreme = x;
+    }
+    return false;
+  }
+  if ((x - c.extreme) * c.direction >= 0.0) {
+    c.extreme = x;
+    return false;
+  }
+  if ((c.extreme - x) * c.direction <= gate) return false;
+  const double amplitude = 0.5 * std::fabs(c.extreme - c.last);
+  c.damage += 0.5 / cycles_to_liquefaction(amplitude, crr15, b);
+  ++c.half_cycles;
+  c.peak_max = std::fmax(c.peak_max, amplitude);
+  c.last = c.extreme;
+  c.extreme = x;
+  c.direction = -c.direction;
+  return true;
 }
 
 }  // namespace embank::solver

@@ -166,7 +166,7 @@ struct SnapshotFields {
   /// With liquefiable materials (docs/liquefaction.md): the excess pore pressure [Pa] (in
   /// pore_pressure too), r_u, and the time r_u reached 1 [s] (-1: not yet).
   std::vector<double> excess_pore_pressure, ru, t_liquefied;
-  /// the mean cyclic stress ratio of the half cycles counted until r_u reached 1 (or so far)
+  /// 0.65 times the largest half-cycle amplitude of tau / sigma'_v0 so far (the practice's CSR)
   std::vector<double> cyclic_stress_ratio;
 };
 
