@@ -163,8 +163,9 @@ json analyse_results(const AnalyseOptions& opt) {
 
   // Reconsolidation settlement of the sand that generated excess pore pressure
   // (docs/liquefaction.md): eps_v = 1.5 exp(-2.5 D_r) min(0.08, gamma_max) per particle
-  // (Ishihara and Yoshimine 1992 as Yoshimine et al. 2006), gamma_max = sqrt(3) times its
-  // equivalent plastic strain (simple shear), D_r from its (N1)60cs; the crest's share is
+  // (Ishihara and Yoshimine 1992 as Yoshimine et al. 2006), gamma_max the larger of sqrt(3)
+  // times its equivalent plastic strain (simple shear) and the chart's gamma_max at its
+  // factor of safety D^(-b), D_r from its (N1)60cs; the crest's share is
   // the particles' eps_v V under the crest over its width. Added to the crest settlement
   // for the checks and the freeboard.
   double reconsolidation = 0.0;
@@ -172,6 +173,7 @@ json analyse_results(const AnalyseOptions& opt) {
     const std::size_t last = r.snapshots().size() - 1;
     const std::vector<double> ru = r.scalar_field(last, "ru");
     const std::vector<double> ep = r.scalar_field(last, "plastic_strain");
+    const std::vector<double> fs_liq = r.scalar_field(last, "liquefaction_fs");
     json lj;
     if (!ru.empty() && !ep.empty()) {
       try {
@@ -193,7 +195,7 @@ json analyse_results(const AnalyseOptions& opt) {
           const MaterialSpec& m = *found->second;
           const double ncs = postproc::clean_sand_n160(m.n1_60, m.fines_content);
           const double dr = postproc::relative_density_spt(ncs);
-          const double eps = postproc::reconsolidation_strain(std::sqrt(3.0) * ep[i], dr);
+          const double eps = postproc::reconsolidation_strain_of_run(ep[i], fs_liq.empty() ? 0.0 : fs_liq[i], dr);
           max_eps = std::max(max_eps, eps);
           ++count;
           if (std::abs(r.x0()[i][0]) <= half) crest_sum += eps * r.volume()[i];
@@ -204,9 +206,10 @@ json analyse_results(const AnalyseOptions& opt) {
           lj["particles"] = count;
           lj["max_eps_v"] = max_eps;
           lj["definition"] =
-              "eps_v = 1.5 exp(-2.5 D_r) min(0.08, sqrt(3) plastic_strain) of each particle with r_u > 0 "
-              "(Ishihara and Yoshimine 1992, Yoshimine et al. 2006); crest: sum eps_v V over the particles "
-              "under the crest / crest width";
+              "eps_v = 1.5 exp(-2.5 D_r) min(0.08, gamma_max) of each particle with r_u > 0, gamma_max the "
+              "larger of sqrt(3) plastic_strain and the chart's gamma_max at liquefaction_fs (Ishihara and "
+              "Yoshimine 1992, Yoshimine et al. 2006); crest: sum eps_v V over the particles under the crest / "
+              "crest width";
           out["reconsolidation"] = lj;
           if (res.has_crest) out["residual_total_crest_settlement_m"] = res.crest_settlement + reconsolidation;
         }

@@ -66,10 +66,16 @@ class RunObserver : public solver::Observer {
                                    "local_damping_loss", "plastic_loss", "fracture_loss", "contact_loss",
                                    "contact_energy", "balance_error"},
                                   {"J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "J/m", "-"}});
+    // With excess pore pressure, each monitor also records its particle's r_u.
+    ru_ = sim.generates_pore_pressure();
     for (const auto& m : sim.monitors()) {
-      monitor_series_.push_back(writer_.add_series(
-          {"monitors/" + m.name, {"ux", "uy", "vx", "vy", "ax", "ay"},
-           {"m", "m", "m/s", "m/s", "m/s2", "m/s2"}}));
+      std::vector<std::string> columns = {"ux", "uy", "vx", "vy", "ax", "ay"};
+      std::vector<std::string> units = {"m", "m", "m/s", "m/s", "m/s2", "m/s2"};
+      if (ru_) {
+        columns.push_back("ru");
+        units.push_back("-");
+      }
+      monitor_series_.push_back(writer_.add_series({"monitors/" + m.name, columns, units}));
     }
     base_ = writer_.add_series({"base",
                                 {"ax", "ay", "ux", "uy", "vx", "vy"},
@@ -98,7 +104,9 @@ class RunObserver : public solver::Observer {
     for (std::size_t k = 0; k < monitor_series_.size(); ++k) {
       const auto d = sim.monitor_displacement(k), v = sim.monitor_velocity(k),
                  a = sim.monitor_acceleration(k);
-      writer_.append(monitor_series_[k], t, {d.x(), d.y(), v.x(), v.y(), a.x(), a.y()});
+      std::vector<double> row = {d.x(), d.y(), v.x(), v.y(), a.x(), a.y()};
+      if (ru_) row.push_back(sim.monitor_pore_pressure_ratio(k));
+      writer_.append(monitor_series_[k], t, row);
       peak_[k][0] = std::max(peak_[k][0], std::abs(d.x()));
       peak_[k][1] = std::max(peak_[k][1], std::abs(d.y()));
     }
@@ -131,6 +139,7 @@ class RunObserver : public solver::Observer {
       s.extra.push_back({"ru", "-", fields_.ru.data()});
       s.extra.push_back({"t_liquefied", "s", fields_.t_liquefied.data()});
       s.extra.push_back({"cyclic_stress_ratio", "-", fields_.cyclic_stress_ratio.data()});
+      s.extra.push_back({"liquefaction_fs", "-", fields_.liquefaction_fs.data()});
     }
     writer_.write_snapshot(s);
     ++snapshots_;
@@ -176,6 +185,7 @@ class RunObserver : public solver::Observer {
   Clock::time_point start_, last_print_{};
   int energy_ = 0, base_ = 0, stages_ = 0;
   std::vector<int> monitor_series_;
+  bool ru_ = false;
   std::vector<std::array<double, 2>> peak_;
   solver::SnapshotFields fields_;
   int snapshots_ = 0;

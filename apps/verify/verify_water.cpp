@@ -6,11 +6,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <numbers>
 #include <string>
 
 #include "embank/postproc/liquefaction.h"
 #include "embank/postproc/stability.h"
+#include "embank/seismic/synth.h"
 #include "embank/solver/pore_generation.h"
 #include "embank/solver/seepage.h"
 #include "embank/solver/simulation.h"
@@ -317,7 +320,7 @@ std::vector<Row> run_bishop_water(bool quick) {
 /// tolerance 0.08 is that quantum and a half).
 std::vector<Row> run_liquefaction_element(bool quick) {
   std::vector<Row> rows;
-  const double f = 1.0, rho_sat = 2000.0, rho_w = 1000.0, g = 9.81, b = 0.34;
+  const double f = 1.0, rho_sat = 2000.0, rho_w = 1000.0, g = 9.81, b = solver::kCycleExponent;
   struct Run {
     double n160, level;
     int rows;
@@ -435,6 +438,174 @@ std::vector<Row> run_liquefaction_element(bool quick) {
   return rows;
 }
 
+/// A level-ground column on a liquefiable layer (docs/liquefaction.md, "Verification"): a
+/// laterally periodic column, 5 m of loose saturated sand ((N1)60 = 8, v_s = 100 m/s, c =
+/// 1 kPa) over 3 m of dense sand (v_s = 200 m/s, not liquefiable), the water table at the
+/// surface, shaken by the project's synthetic record (seed 1, 10 s, Kanai-Tajimi f_g =
+/// 2.5 Hz) at 0.15 g (h = 0.05 at 2 and 15 Hz, Maxwell cutoff 75 Hz as in the levee scenes),
+/// and its twin with the loose sand not liquefiable. Rows: the share of the loose layer with
+/// r_u = 1 against the simplified procedure's share with FS <= 1 (Idriss and Boulanger 2008,
+/// M 7.5, a_max the run's surface peak before the layer liquefied); the surface's peak
+/// acceleration after the median particle liquefied against the twin's in the same window
+/// (de-amplified: below 1); the reconsolidation settlement of the run (embank analyse's rule,
+/// reconsolidation_strain_of_run) against Ishihara and Yoshimine applied by hand to the
+/// layer with the simplified procedure's FS.
+std::vector<Row> run_liquefaction_column(bool quick) {
+  std::vector<Row> rows;
+  const double g = 9.81, rho_loose = 1900.0, rho_dense = 2050.0, rho_w = 1000.0;
+  const double h_dense = 3.0, h_loose = 5.0, height = h_dense + h_loose, n160 = 8.0, pga = 0.15;
+  const std::vector<int> resolutions = quick ? std::vector<int>{12} : std::vector<int>{12, 16, 24};
+  seismic::SynthOptions so;
+  so.duration_s = 10.0;
+  so.dt_s = 0.005;
+  so.pga_g = pga;
+  so.seed = 1;
+  const seismic::Record rec = seismic::synthesize(so);
+  struct Accelerations : solver::Observer {
+    std::vector<double> t, surface, base;
+    void on_history(const Simulation& sm) override {
+      t.push_back(sm.time());
+      surface.push_back(sm.monitor_acceleration(0).x());
+      base.push_back(sm.base_acceleration().x());
+    }
+  };
+  for (const int nrows : resolutions) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto column = [&](bool liquefiable, Accelerations& acc) {
+      ColumnSetup c;
+      c.height = height;
+      c.rows = nrows;
+      c.vs = 200.0;
+      c.density = rho_dense;
+      Scene s = column_scene(c);
+      s.physics.gravity = {0.0, -g};
+      MaterialSpec& dense = s.materials[0];
+      dense.name = "dense";
+      dense.model = "drucker_prager";
+      dense.friction_angle = 38.0;
+      dense.cohesion = 5000.0;
+      dense.cutting = false;
+      dense.saturated_density = rho_dense;
+      MaterialSpec loose = material("loose", 2.0 * rho_loose * 100.0 * 100.0 * 1.3, 0.3, rho_loose);
+      loose.model = "drucker_prager";
+      loose.friction_angle = 30.0;
+      // 1 kPa (2 % of the strength at mid-layer): with c = 0 the geostatic stage never settled
+      // (force ratio 0.4 to 0.9 after 400000 steps, kinetic ratio 1e-6).
+      loose.cohesion = 1000.0;
+      loose.cutting = false;
+      loose.liquefiable = liquefiable;
+      loose.n1_60 = n160;
+      loose.saturated_density = rho_loose;
+      s.materials.push_back(loose);
+      s.walls[0].material = "dense";
+      s.bodies[0].name = "dense";
+      s.bodies[0].material = "dense";
+      s.bodies[0].y_max = h_dense;
+      BodySpec top = s.bodies[0];
+      top.name = "loose";
+      top.material = "loose";
+      top.y_min = h_dense;
+      top.y_max = height;
+      s.bodies.push_back(top);
+      s.geostatic.enabled = true;
+      s.geostatic.max_steps = 400000;
+      s.water.model = PorePressureModel::kPhreatic;
+      s.water.phreatic_line = {{s.domain.x_min, height}, {s.domain.x_max, height}};
+      MotionSpec& mo = s.walls[0].motion;
+      mo.quantity = MotionQuantity::kAcceleration;
+      mo.type = MotionType::kTable;
+      mo.table.clear();
+      for (std::size_t k = 0; k < rec.size(); ++k) mo.table.emplace_back(static_cast<double>(k) * rec.dt, rec.accel[k]);
+      mo.table.emplace_back(rec.duration() + 1e-9, 0.0);
+      mo.table.emplace_back(1000.0, 0.0);
+      s.time.duration = rec.duration() + 1.0;
+      s.damping.ratio = 0.05;
+      s.damping.f1 = 2.0;
+      s.damping.f2 = 15.0;
+      s.damping.cutoff = 75.0;  // the levee scenes' Maxwell element: the step stays near the undamped one
+      s.time.courant = 1.0;
+      s.output.history_interval = 0.0;
+      water::resolve_water(s);
+      auto sim = std::make_unique<Simulation>(s);
+      // The geostatic stage's state is reported, not required: at the finer resolutions its
+      // force ratio stays above the tolerance at rest (docs/liquefaction.md).
+      const auto geo = sim->run_geostatic(nullptr);
+      std::fprintf(stderr, "liquefaction_column rows %d%s: geostatic %s, force ratio %.3g, kinetic ratio %.3g\n",
+                   nrows, liquefiable ? "" : " (twin)", geo.converged ? "converged" : "not converged",
+                   geo.force_ratio, geo.kinetic_ratio);
+      sim->run_dynamic(&acc);
+      return std::make_pair(std::move(sim), s);
+    };
+    Accelerations acc, twin_acc;
+    auto [sim, s] = column(true, acc);
+    column(false, twin_acc);
+    solver::SnapshotFields out;
+    sim->snapshot_fields(out);
+    const auto& ps = sim->particles();
+    const double re = s.lattice.re_ratio * s.lattice.l0;
+    // The loose layer's interior (a kernel radius from its faces) and its liquefied share.
+    std::vector<std::size_t> layer;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const double y = ps.x0[i].y();
+      if (ps.is_soil(i) && y > h_dense + re && y < height - re) layer.push_back(i);
+    }
+    std::vector<double> times;
+    int liquefied = 0;
+    for (const std::size_t i : layer) {
+      times.push_back(out.t_liquefied[i] >= 0.0 ? out.t_liquefied[i] : HUGE_VAL);
+      liquefied += out.ru[i] >= 1.0 ? 1 : 0;
+    }
+    std::sort(times.begin(), times.end());
+    const double t_liq = times[times.size() / 2];
+    const double share = static_cast<double>(liquefied) / static_cast<double>(layer.size());
+    // Peak surface accelerations before t_liq, and after it (within the record) in both runs.
+    const auto peak = [&](const Accelerations& h, bool after) {
+      double p = 0.0;
+      for (std::size_t k = 0; k < h.t.size() && h.t[k] <= rec.duration(); ++k)
+        if ((h.t[k] >= t_liq) == after) p = std::max(p, std::abs(h.surface[k]));
+      return p;
+    };
+    const double s_before = peak(acc, false), s_after = peak(acc, true), twin_after = peak(twin_acc, true);
+    const double deamplification = std::isfinite(t_liq) && twin_after > 0.0 ? s_after / twin_after : 1.0;
+    // The simplified procedure on the same layer, at the particles' depths, with the run's
+    // surface peak before liquefaction; Ishihara-Yoshimine by hand with its FS.
+    const double a_max_g = s_before / g;
+    const double n_cs = postproc::clean_sand_n160(n160, 0.0);
+    const double dr = postproc::relative_density_spt(n_cs);
+    int screened = 0;
+    double eps_hand = 0.0, eps_run = 0.0;
+    for (const std::size_t i : layer) {
+      const double z = height - ps.x0[i].y();
+      const double sv = rho_loose * g * z, sve = (rho_loose - rho_w) * g * z;
+      const double csr_s = 0.65 * sv / sve * a_max_g * postproc::stress_reduction_rd(z, 7.5);
+      const double fs = postproc::cyclic_resistance_ratio(n_cs) * postproc::overburden_k_sigma(sve, n_cs) / csr_s;
+      screened += fs <= 1.0 ? 1 : 0;
+      eps_hand += postproc::reconsolidation_strain(postproc::max_shear_strain(std::min(fs, 5.0), dr), dr);
+      if (out.ru[i] > 0.0)
+        eps_run += postproc::reconsolidation_strain_of_run(out.plastic_strain[i], out.liquefaction_fs[i], dr);
+    }
+    const double n_layer = static_cast<double>(layer.size());
+    const double screened_share = screened / n_layer;
+    const double settle_hand = h_loose * eps_hand / n_layer, settle_run = h_loose * eps_run / n_layer;
+    const double wall = seconds_since(t0);
+    std::fprintf(stderr,
+                 "liquefaction_column rows %d: t_liq %.3g s, share %.3f (screening %.3f at %.3g g), surface peak "
+                 "after %.3g m/s2 (twin %.3g), settlement %.4g m (hand %.4g m), %.1f s\n",
+                 nrows, t_liq, share, screened_share, a_max_g, s_after, twin_after, settle_run, settle_hand, wall);
+    rows.push_back(make_row("liquefaction_column",
+                            "share of the loose layer at r_u = 1 vs the simplified procedure's FS <= 1 (abs)",
+                            s.lattice.l0, ps.size(), sim->total_steps(), wall, share, screened_share, 0.2, true));
+    rows.push_back(make_row("liquefaction_column",
+                            "surface peak acceleration after liquefaction / the non-liquefiable twin's (abs, below 1 "
+                            "as |x - 0.5| <= 0.5)",
+                            s.lattice.l0, ps.size(), sim->total_steps(), wall, deamplification, 0.5, 0.5, true));
+    rows.push_back(make_row("liquefaction_column",
+                            "reconsolidation settlement vs Ishihara-Yoshimine by hand with the screening's FS [m] (rel)",
+                            s.lattice.l0, ps.size(), sim->total_steps(), wall, settle_run, settle_hand, 0.25));
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::vector<Case> water_cases() {
@@ -459,6 +630,11 @@ std::vector<Case> water_cases() {
        "undrained cyclic simple shear of a saturated periodic column, (N1)60 = 8, 15, 25 at 0.8, 1, 1.3 CRR_15: "
        "cycles to r_u = 1 as the CRR of 15 cycles against Idriss and Boulanger (2008)",
        run_liquefaction_element},
+      {"liquefaction_column",
+       "level-ground column, 5 m of loose saturated sand ((N1)60 = 8) on dense sand, synthetic record at "
+       "0.15 g: liquefied share vs the simplified procedure, surface de-amplification, reconsolidation vs "
+       "Ishihara-Yoshimine by hand",
+       run_liquefaction_column},
       {"water_slope",
        "infinite slope 1:3, phi = 30 deg, c = 0 by Bishop: submerged tan(phi)/tan(beta), parallel "
        "seepage (gamma'/gamma_sat) tan(phi)/tan(beta) (docs/water.md)",

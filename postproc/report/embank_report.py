@@ -373,6 +373,19 @@ def main(argv):
                 parts.append(figure("liquefaction", "Excess pore pressure (liquefaction)", fig,
                                     "r_u = excess pore pressure / sigma'_v0 of each particle of a liquefiable "
                                     "material (docs/liquefaction.md); undrained, no dissipation."))
+                hm = f["histories/monitors"] if "histories/monitors" in f else {}
+                wet = [n for n in hm if "ru" in hm[n] and np.max(hm[n]["ru"][...], initial=0.0) > 0.0]
+                if wet:
+                    fig, a = plt.subplots(figsize=(8, 3))
+                    for n in wet:
+                        a.plot(hm[n]["time"][...], hm[n]["ru"][...], label=n)
+                    a.set_ylim(0, 1.05)
+                    a.set_xlabel("time [s]")
+                    a.set_ylabel("r_u")
+                    a.grid(alpha=0.3)
+                    a.legend(fontsize=7)
+                    parts.append(figure("ru_monitors", "r_u at the monitors in liquefiable sand", fig,
+                                        "histories/monitors/*/ru; the monitors elsewhere generate none"))
             fb = analysis.get("freeboard")
             if fb:
                 parts.append(f"<p>Freeboard (crest above the river level): {fb['before_m']:.3f} m before, "

@@ -28,6 +28,11 @@ double max_shear_strain(double fs, double dr) {
   return std::min(limit, 0.035 * (2.0 - fs) * (1.0 - f_a) / (fs - f_a));
 }
 
+double reconsolidation_strain_of_run(double plastic_strain_eq, double fs, double dr) {
+  const double gamma = std::sqrt(3.0) * plastic_strain_eq;
+  return reconsolidation_strain(fs > 0.0 ? std::max(gamma, max_shear_strain(fs, dr)) : gamma, dr);
+}
+
 double reconsolidation_strain(double gamma_max, double dr) {
   return 1.5 * std::exp(-2.5 * dr) * std::min(0.08, gamma_max);
 }

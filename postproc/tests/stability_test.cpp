@@ -235,6 +235,15 @@ TEST(Liquefaction, IdrissBoulangerRelations) {
   // At FS <= F_alpha the limiting strain 1.859 (1.1 - Dr)^3.
   EXPECT_NEAR(max_shear_strain(0.3, 0.5), 1.859 * std::pow(0.6, 3), 1e-12);
   EXPECT_NEAR(reconsolidation_strain(0.5, 0.5), 1.5 * std::exp(-1.25) * 0.08, 1e-12);
+  // A run's particle: the larger of its shear strain and the chart's at its FS; no FS
+  // (0): the strain alone.
+  const double g15 = max_shear_strain(1.5, 0.5);  // 0.035 (0.5)(1 - F_a) / (1.5 - F_a)
+  EXPECT_GT(g15, 0.0);
+  EXPECT_NEAR(reconsolidation_strain_of_run(0.0, 1.5, 0.5), reconsolidation_strain(g15, 0.5), 1e-15);
+  EXPECT_NEAR(reconsolidation_strain_of_run(0.04 / std::sqrt(3.0), 1.5, 0.5), reconsolidation_strain(0.04, 0.5),
+              1e-15);
+  EXPECT_NEAR(reconsolidation_strain_of_run(0.001, 0.0, 0.5), reconsolidation_strain(std::sqrt(3.0) * 0.001, 0.5),
+              1e-15);
 }
 
 // A level column of loose saturated sand below a water table at the ground: sigma_v,

@@ -110,6 +110,7 @@ void Liquefaction::end_of_step(SolverState& s, StepContext& c) {
       if (p.ru >= 1.0 && p.t_liquefied < 0.0) p.t_liquefied = t;
     }
   }
+  s.times.plasticity += c.lap();  // part of the material's response
 }
 
 std::vector<double> Liquefaction::ratio(std::size_t n) const {
@@ -121,6 +122,14 @@ std::vector<double> Liquefaction::ratio(std::size_t n) const {
 std::vector<double> Liquefaction::cyclic_stress_ratio(std::size_t n) const {
   std::vector<double> out(n, 0.0);
   for (const Particle& p : particles_) out[p.i] = 0.65 * p.counter.peak_max;
+  return out;
+}
+
+std::vector<double> Liquefaction::safety_factor(std::size_t n) const {
+  std::vector<double> out(n, 0.0);
+  for (const Particle& p : particles_) {
+    out[p.i] = safety_factor_of_damage(p.counter.damage);
+  }
   return out;
 }
 

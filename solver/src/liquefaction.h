@@ -34,10 +34,17 @@ class Liquefaction : public Component {
   bool empty() const { return particles_.empty(); }
   /// Per particle of the set (0 elsewhere): r_u, and the time r_u reached 1 (-1: never).
   std::vector<double> ratio(std::size_t n) const;
+  /// r_u of particle i of the set (0 if it is not counted).
+  double ratio_at(std::size_t i) const {
+    return slot_[i] < 0 ? 0.0 : particles_[static_cast<std::size_t>(slot_[i])].ru;
+  }
   std::vector<double> liquefied_at(std::size_t n) const;
   /// The practice's CSR of the motion so far: 0.65 times the largest half-cycle amplitude
   /// ratio (the simplified procedure's 0.65 tau_max / sigma'_v0, for the screening beside it).
   std::vector<double> cyclic_stress_ratio(std::size_t n) const;
+  /// The factor of safety against liquefaction of each particle's damage
+  /// (safety_factor_of_damage); 0 outside the set.
+  std::vector<double> safety_factor(std::size_t n) const;
   const std::vector<double>& excess(const SolverState& s) const { return s.materials->state().excess; }
 
  private:

@@ -201,6 +201,11 @@ Vec2 Simulation::monitor_velocity(std::size_t k) const {
 Vec2 Simulation::monitor_acceleration(std::size_t k) const {
   return components_->monitors->acceleration(k);
 }
+bool Simulation::generates_pore_pressure() const { return components_->liquefaction != nullptr; }
+double Simulation::monitor_pore_pressure_ratio(std::size_t k) const {
+  const Liquefaction* l = components_->liquefaction;
+  return l ? l->ratio_at(monitors()[k].particle) : 0.0;
+}
 Vec2 Simulation::base_acceleration() const { return components_->walls->base_acceleration(); }
 Vec2 Simulation::input_acceleration() const {
   return components_->compliant ? components_->compliant->input_acceleration()
@@ -251,8 +256,10 @@ void Simulation::snapshot_fields(SnapshotFields& out) const {
   out.ru.clear();
   out.t_liquefied.clear();
   out.cyclic_stress_ratio.clear();
+  out.liquefaction_fs.clear();
   if (const Liquefaction* l = components_->liquefaction) {
     out.cyclic_stress_ratio = l->cyclic_stress_ratio(n);
+    out.liquefaction_fs = l->safety_factor(n);
     out.excess_pore_pressure = l->excess(s);
     for (std::size_t i = 0; i < n; ++i) out.pore_pressure[i] += out.excess_pore_pressure[i];
     out.ru = l->ratio(n);

@@ -444,6 +444,12 @@ TEST(PoreGeneration, UniformCyclesReachLiquefactionAfterNL) {
     }
   }
   EXPECT_NEAR(cycles_to_liquefaction(crr15, crr15), 15.0, 1e-12);
+  // 15 cycles at CSR give the screening's FS = CRR_15 / CSR from the damage.
+  for (const double csr : {0.1, 0.12, 0.15}) {
+    const double d = 15.0 / cycles_to_liquefaction(csr, crr15);
+    EXPECT_NEAR(safety_factor_of_damage(d), crr15 / csr, 1e-12);
+  }
+  EXPECT_EQ(safety_factor_of_damage(0.0), 5.0);
   // The Seed-Martin-Lysmer curve: r_u(0.5) about 0.5 ... and its end points.
   EXPECT_EQ(pore_pressure_ratio(0.0), 0.0);
   EXPECT_EQ(pore_pressure_ratio(1.0), 1.0);

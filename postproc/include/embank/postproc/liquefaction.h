@@ -45,6 +45,10 @@ using solver::overburden_k_sigma;
 using solver::relative_density_spt;
 double max_shear_strain(double fs, double relative_density);
 double reconsolidation_strain(double gamma_max, double relative_density);
+/// The reconsolidation strain of a particle of the dynamic run (docs/liquefaction.md): eps_v
+/// of the larger of its shear strain sqrt(3) eps_p,eq and the gamma_max that the chart ties
+/// to its factor of safety against liquefaction fs (the damage's D^(-b); fs <= 0: not known).
+double reconsolidation_strain_of_run(double plastic_strain_eq, double fs, double relative_density);
 
 struct LiquefactionPoint {
   double depth = 0.0, y = 0.0;       ///< below the ground, and the elevation [m]

@@ -51,8 +51,11 @@ struct CycleCounter {
   bool started = false;
 };
 
+/// b of CRR(N) = CRR_15 (N / 15)^(-b) (Idriss 1999).
+inline constexpr double kCycleExponent = 0.34;
+
 /// Cycles to liquefaction at amplitude ratio csr for a curve through crr15 at 15 cycles.
-inline double cycles_to_liquefaction(double csr, double crr15, double b = 0.34) {
+inline double cycles_to_liquefaction(double csr, double crr15, double b = kCycleExponent) {
   return csr > 0.0 ? 15.0 * std::pow(crr15 / csr, 1.0 / b) : HUGE_VAL;
 }
 
@@ -61,6 +64,13 @@ inline double pore_pressure_ratio(double damage, double alpha = 0.7) {
   if (damage <= 0.0) return 0.0;
   if (damage >= 1.0) return 1.0;
   return 0.5 + std::asin(2.0 * std::pow(damage, 1.0 / alpha) - 1.0) / M_PI;
+}
+
+/// The factor of safety against liquefaction that damage d implies, d^(-b), capped at 5 (the
+/// screening's cap): 15 uniform cycles (M 7.5) at CSR give d = (CSR / CRR_15)^(1/b), so
+/// d^(-b) = CRR_15 / CSR, the simplified procedure's FS.
+inline double safety_factor_of_damage(double d, double b = kCycleExponent) {
+  return d > 0.0 ? std::fmin(5.0, std::pow(d, -b)) : 5.0;
 }
 
 /// The default hysteresis gate of count_sample, as a fraction of CRR_15: a half cycle of
@@ -73,7 +83,7 @@ inline constexpr double kReversalGate = 0.05;
 /// A reversal is accepted once x has come back from the extreme by more than the gate
 /// (kReversalGate CRR_15; a hysteresis filter), so ripples smaller than that are not half
 /// cycles. Returns true when a half cycle closed.
-inline bool count_sample(CycleCounter& c, double x, double crr15, double b = 0.34) {
+inline bool count_sample(CycleCounter& c, double x, double crr15, double b = kCycleExponent) {
   const double gate = kReversalGate * crr15;
   if (!c.started) {
     c.started = true;

@@ -121,7 +121,7 @@ struct StageResult {
 /// (steady clock, master thread; a phase ends at the barrier of its last parallel loop).
 struct PhaseTimes {
   double bonds = 0.0;       ///< the bond operator's two passes: forces, torques, damping
-  double plasticity = 0.0;  ///< the material models' return map and the plastic stress
+  double plasticity = 0.0;  ///< the material models' return map and the plastic stress; the pore-pressure counting
   double neighbours = 0.0;  ///< rebuilds of the contact pair list (the bond list is fixed)
   double contact = 0.0;     ///< contact forces between unbonded particles
   double update = 0.0;      ///< walls, sides, integration, bounds check
@@ -168,6 +168,9 @@ struct SnapshotFields {
   std::vector<double> excess_pore_pressure, ru, t_liquefied;
   /// 0.65 times the largest half-cycle amplitude of tau / sigma'_v0 so far (the practice's CSR)
   std::vector<double> cyclic_stress_ratio;
+  /// the factor of safety against liquefaction of the damage so far, D^(-b) <= 5 (0 outside
+  /// the liquefiable sand)
+  std::vector<double> liquefaction_fs;
 };
 
 class Simulation {
@@ -249,6 +252,10 @@ class Simulation {
   Vec2 monitor_displacement(std::size_t k) const;
   Vec2 monitor_velocity(std::size_t k) const;
   Vec2 monitor_acceleration(std::size_t k) const;
+  /// Whether the run generates excess pore pressure (a liquefiable material in water).
+  bool generates_pore_pressure() const;
+  /// r_u of monitor k's particle (0 where it generates none).
+  double monitor_pore_pressure_ratio(std::size_t k) const;
   /// Acceleration of the damping reference wall in the last step (zero if none).
   Vec2 base_acceleration() const;
   /// The input (outcrop) acceleration of the first compliant wall in the last step; the
