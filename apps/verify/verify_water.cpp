@@ -307,6 +307,25 @@ std::vector<Row> run_bishop_water(bool quick) {
   return rows;
 }
 
+/// The saturated column both liquefaction cases shake: column_scene under gravity g with
+/// its one material a cohesionless Drucker-Prager sand (phi = 30 deg, no cutting), a
+/// geostatic stage, the water table at the top and the base driven by an acceleration.
+Scene saturated_column(const ColumnSetup& c, double g) {
+  Scene s = column_scene(c);
+  s.physics.gravity = {0.0, -g};
+  MaterialSpec& m = s.materials[0];
+  m.model = "drucker_prager";
+  m.friction_angle = 30.0;
+  m.cutting = false;
+  s.geostatic.enabled = true;
+  s.geostatic.max_steps = 400000;
+  s.water.model = PorePressureModel::kPhreatic;
+  s.water.phreatic_line = {{s.domain.x_min, c.height}, {s.domain.x_max, c.height}};
+  s.walls[0].motion.quantity = MotionQuantity::kAcceleration;
+  s.time.courant = 1.0;
+  return s;
+}
+
 /// Undrained cyclic simple shear of a saturated liquefiable sand (docs/liquefaction.md,
 /// "Verification"): a laterally periodic column 2 m high, under water to its top, shaken at
 /// its base by a 1 Hz sine acceleration from rest; at 1 Hz against its 7.75 Hz first mode
@@ -344,28 +363,17 @@ std::vector<Row> run_liquefaction_element(bool quick) {
     c.rows = run.rows;
     c.vs = 62.0;
     c.density = rho_sat;
-    Scene s = column_scene(c);
-    s.physics.gravity = {0.0, -g};
-    MaterialSpec& m = s.materials[0];
-    m.model = "drucker_prager";
-    m.friction_angle = 30.0;
-    m.cutting = false;
-    m.liquefiable = true;
-    m.n1_60 = run.n160;
-    s.geostatic.enabled = true;
-    s.geostatic.max_steps = 400000;
-    s.water.model = PorePressureModel::kPhreatic;
-    s.water.phreatic_line = {{s.domain.x_min, c.height}, {s.domain.x_max, c.height}};
+    Scene s = saturated_column(c, g);
+    s.materials[0].liquefiable = true;
+    s.materials[0].n1_60 = run.n160;
     s.time.duration = std::min(60.0, 1.5 * nl / f + 4.0);
     MotionSpec& mo = s.walls[0].motion;
-    mo.quantity = MotionQuantity::kAcceleration;
     mo.type = MotionType::kSine;
     mo.amplitude = a;
     mo.frequency = f;
     s.damping.ratio = 0.02;
     s.damping.f1 = 1.0;
     s.damping.f2 = 10.0;
-    s.time.courant = 1.0;
     s.output.history_interval = 0.01;
     const auto t0 = std::chrono::steady_clock::now();
     water::resolve_water(s);
@@ -477,17 +485,14 @@ std::vector<Row> run_liquefaction_column(bool quick) {
       c.rows = nrows;
       c.vs = 200.0;
       c.density = rho_dense;
-      Scene s = column_scene(c);
-      s.physics.gravity = {0.0, -g};
+      Scene s = saturated_column(c, g);
       MaterialSpec& dense = s.materials[0];
       dense.name = "dense";
-      dense.model = "drucker_prager";
       dense.friction_angle = 38.0;
       dense.cohesion = 5000.0;
-      dense.cutting = false;
       dense.saturated_density = rho_dense;
       MaterialSpec loose = material("loose", 2.0 * rho_loose * 100.0 * 100.0 * 1.3, 0.3, rho_loose);
-      loose.model = "drucker_prager";
+      loose.model = dense.model;
       loose.friction_angle = 30.0;
       // 1 kPa (2 % of the strength at mid-layer): with c = 0 the geostatic stage never settled
       // (force ratio 0.4 to 0.9 after 400000 steps, kinetic ratio 1e-6).
@@ -507,12 +512,7 @@ std::vector<Row> run_liquefaction_column(bool quick) {
       top.y_min = h_dense;
       top.y_max = height;
       s.bodies.push_back(top);
-      s.geostatic.enabled = true;
-      s.geostatic.max_steps = 400000;
-      s.water.model = PorePressureModel::kPhreatic;
-      s.water.phreatic_line = {{s.domain.x_min, height}, {s.domain.x_max, height}};
       MotionSpec& mo = s.walls[0].motion;
-      mo.quantity = MotionQuantity::kAcceleration;
       mo.type = MotionType::kTable;
       mo.table.clear();
       for (std::size_t k = 0; k < rec.size(); ++k) mo.table.emplace_back(static_cast<double>(k) * rec.dt, rec.accel[k]);
@@ -523,7 +523,6 @@ std::vector<Row> run_liquefaction_column(bool quick) {
       s.damping.f1 = 2.0;
       s.damping.f2 = 15.0;
       s.damping.cutoff = 75.0;  // the levee scenes' Maxwell element: the step stays near the undamped one
-      s.time.courant = 1.0;
       s.output.history_interval = 0.0;
       water::resolve_water(s);
       auto sim = std::make_unique<Simulation>(s);

@@ -155,7 +155,8 @@ struct ModelOrigin {
   std::string file, key;  ///< for messages: the file the model comes from and its scene key
 };
 
-/// Makes the model of a section or file scene gmsh's current model (in an open session):
+/// Makes the model of a section or file scene gmsh's current model (gmsh initialised by a
+/// GmshSession):
 /// the parametric outline with `extra_points`, or the user's file.
 ModelOrigin open_scene_model(const Scene& scene, const std::vector<NamedPoint>& extra_points) {
   const GeometrySpec& g = scene.geometry;

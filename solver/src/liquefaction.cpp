@@ -41,6 +41,7 @@ Liquefaction::Liquefaction(SolverState& s) {
   slot_.assign(ps.size(), -1);
   for (std::size_t k = 0; k < particles_.size(); ++k) slot_[particles_[k].i] = static_cast<std::int32_t>(k);
   ratio_.assign(particles_.size(), 0.0);
+  smooth_.assign(particles_.size(), 0.0);
   PlasticState& st = s.materials->state();
   st.excess.assign(ps.size(), 0.0);
   st.residual.assign(ps.size(), 0.0);
@@ -82,7 +83,6 @@ void Liquefaction::end_of_step(SolverState& s, StepContext& c) {
   // neighbours in the counted set (the particle weighted as its nearest neighbour): the
   // single particle's stress carries a particle-scale scatter that the continuum
   // relation of the counting should not see.
-  smooth_.resize(ratio_.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const Particle& p = particles_[static_cast<std::size_t>(k)];

@@ -51,7 +51,7 @@ class Liquefaction : public Component {
   void initialise(SolverState& s);
   struct Particle {
     std::size_t i = 0;
-    double n160cs = 0.0, sr_ratio = 0.0, tan_phi = 0.0;
+    double n160cs = 0.0, sr_ratio = 0.0;
     double sigma_v0 = 0.0, crr15 = 0.0;
     CycleCounter counter;
     double ru = 0.0, t_liquefied = -1.0;

@@ -474,7 +474,8 @@ TEST(EnergyBook, StartsFromKineticStrainAndStoredEnergyAndCentresTheLedger) {
 
 /// u = gamma_w max(0, 5 - y) over the layer's domain, as water::resolve_water fills it for a
 /// phreatic line at y = 5 m (that library links gmsh; the solver's tests do not).
-PoreGrid still_water_grid() {
+/// Still water at y = 5 over the layer: the phreatic line and its hydrostatic grid.
+void put_under_still_water(Scene& sc) {
   PoreGrid g;
   g.x0 = -20.0;
   g.y0 = -10.0;
@@ -483,7 +484,9 @@ PoreGrid still_water_grid() {
   g.ny = 81;
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) g.u.push_back(9810.0 * std::max(0.0, 5.0 - (g.y0 + j * g.spacing)));
-  return g;
+  sc.water.model = PorePressureModel::kPhreatic;
+  sc.water.phreatic_line = {{-20.0, 5.0}, {20.0, 5.0}};
+  sc.water.pore = std::move(g);
 }
 
 // Under still water (level above the layer) each soil particle is buoyed by gamma_w V and
@@ -491,9 +494,7 @@ PoreGrid still_water_grid() {
 TEST(PoreWater, StillWaterBuoysTheSoilAndSaturatesItsMass) {
   Scene sc = layer();
   sc.materials[0].saturated_density = 2000.0;
-  sc.water.model = PorePressureModel::kPhreatic;
-  sc.water.phreatic_line = {{-20.0, 5.0}, {20.0, 5.0}};
-  sc.water.pore = still_water_grid();
+  put_under_still_water(sc);
   auto s = state_of(sc);
   const Components r = register_components(*s);
   EXPECT_EQ(names(r.joining(kPostForce)), (std::vector<std::string>{"pore_water"}));
@@ -527,17 +528,16 @@ TEST(PoreWater, StillWaterBuoysTheSoilAndSaturatesItsMass) {
 }
 
 // A liquefiable sand under water: the component joins the end of the step, counts the
-// particles' shear stress in half cycles about its geostatic value, and gives them excess
-// pore pressure r_u sigma'_v0 once the damage reaches 1 (r_u = 1), never in geostatic steps.
+// reversals of the particles' (kernel-mean) shear stress ratio in half cycles, and gives them
+// excess pore pressure r_u sigma'_v0 once the damage reaches 1 (r_u = 1), never in geostatic
+// steps.
 TEST(Liquefaction, CountsHalfCyclesIntoExcessPorePressure) {
   Scene sc = layer(0.0, "drucker_prager");
   sc.materials[0].cohesion = 0.0;
   sc.materials[0].cutting = false;
   sc.materials[0].liquefiable = true;
   sc.materials[0].n1_60 = 8.0;
-  sc.water.model = PorePressureModel::kPhreatic;
-  sc.water.phreatic_line = {{-20.0, 5.0}, {20.0, 5.0}};
-  sc.water.pore = still_water_grid();
+  put_under_still_water(sc);
   auto s = state_of(sc);
   const Components r = register_components(*s);
   ASSERT_NE(r.liquefaction, nullptr);
