@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <fstream>
 #include <numeric>
@@ -16,6 +17,7 @@
 #include "embank/postproc/stability.h"
 #include "embank/solver/water.h"
 #include "embank/seismic/newmark.h"
+#include "embank/seismic/intensity.h"
 #include "embank/seismic/spectrum.h"
 #include "output_dir.h"
 
@@ -143,20 +145,35 @@ json analyse_results(const AnalyseOptions& opt) {
     fj["moving_area_m2"] = fs.moving_area;
     fj["has_plastic_strain"] = fs.has_plastic_strain;
     fj["max_plastic_strain"] = fs.max_plastic_strain;
-    fj["strip_width_m"] = fs.strip_width;
-    fj["slip_polyline_m"] = json::array();
-    for (const Vec2d& p : fs.slip_polyline) fj["slip_polyline_m"].push_back({p[0], p[1]});
-    const postproc::CircleFit& c = fs.circle;
-    fj["circle"] = {{"fitted", c.valid}, {"message", c.message}};
-    if (c.valid) {
-      fj["circle"].update({{"xc_m", c.xc}, {"yc_m", c.yc}, {"r_m", c.r}, {"points", c.points},
-                           {"rms_residual_m", c.rms_residual}, {"max_residual_m", c.max_residual}});
-      if (c.has_entry_exit) {
-        fj["circle"].update({{"entry_m", {c.entry[0], c.entry[1]}},
-                             {"exit_m", {c.exit[0], c.exit[1]}},
-                             {"depth_m", c.depth},
-                             {"sliding_area_m2", c.sliding_area}});
+    fj["bin_width_m"] = fs.bin_width;
+    fj["crest_x_m"] = fs.crest_x;
+    fj["slip_mechanisms"] = fs.mechanisms;
+    fj["summary"] = fs.summary;
+    fj["zones"] = json::array();
+    for (const postproc::PlasticZone& z : fs.zones) {
+      json zj = {{"side", z.side},
+                 {"particles", z.particles.size()},
+                 {"area_m2", z.area},
+                 {"max_plastic_strain", z.max_plastic_strain},
+                 {"length_m", z.length},
+                 {"thickness_m", z.thickness},
+                 {"x_range_m", {z.x_min, z.x_max}},
+                 {"slip_mechanism", z.band},
+                 {"description", z.description},
+                 {"centre_line_m", json::array()}};
+      for (const Vec2d& p : z.centre_line) zj["centre_line_m"].push_back({p[0], p[1]});
+      const postproc::CircleFit& c = z.circle;
+      if (c.valid) {
+        zj["circle"] = {{"xc_m", c.xc}, {"yc_m", c.yc}, {"r_m", c.r}, {"points", c.points},
+                        {"rms_residual_m", c.rms_residual}, {"max_residual_m", c.max_residual},
+                        {"entry_m", {c.entry[0], c.entry[1]}}, {"exit_m", {c.exit[0], c.exit[1]}},
+                        {"depth_m", c.depth}, {"sliding_area_m2", c.sliding_area},
+                        {"arc_coverage", z.arc_coverage}};
+      } else {
+        zj["circle"] = nullptr;
+        zj["no_circle_reason"] = c.message;
       }
+      fj["zones"].push_back(zj);
     }
   }
   out["failure"] = fj;
@@ -294,6 +311,17 @@ json analyse_results(const AnalyseOptions& opt) {
         seismic::Record rec;
         rec.dt = dt;
         rec.accel = ax;
+        const seismic::IntensityMeasures im = seismic::intensity_measures(rec);
+        mj["pgv_cms"] = 100.0 * im.pgv_mps;
+        mj["pgd_cm"] = 100.0 * im.pgd_m;
+        mj["arias_mps"] = im.arias_mps;
+        mj["d5_95_s"] = im.d5_95_s;
+        mj["cav_mps"] = im.cav_mps;
+        mj["tm_s"] = im.tm_s;
+        mj["measures_definition"] =
+            "of the base acceleration as recorded in the run (histories/base ax), seismic/intensity.h: PGV, PGD by "
+            "integration of it without baseline correction, Arias intensity, significant duration D5-95, CAV, "
+            "mean period Tm (Rathje et al. 1998)";
         const seismic::ResponseSpectrum sp = seismic::response_spectrum(rec);
         json psa = json::array();
         for (double v : sp.psa_mps2) psa.push_back(v / seismic::kStandardGravity);
@@ -330,30 +358,60 @@ json analyse_results(const AnalyseOptions& opt) {
       ro.gravity_mps2 = std::hypot(sc.physics.gravity[0], sc.physics.gravity[1]);
       ro.scale = -static_cast<double>(dir);  // a mass sliding towards +x is driven by base ax < 0
       const double block = seismic::rigid_block_displacement(ax, dt, seismic::YieldAcceleration(y.ky), ro);
-      // The slip direction: the chord from entry to exit of the fitted circle, else of the ky circle.
-      Vec2d a = y.critical.entry, b = y.critical.exit;
-      std::string chord = "ky circle";
-      if (fs.circle.valid && fs.circle.has_entry_exit) a = fs.circle.entry, b = fs.circle.exit, chord = "fitted circle";
-      const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
+      double pga = 0.0;  // in g as input_motion.pga_g
+      for (double v : ax) pga = std::max(pga, std::abs(v));
+      pga /= seismic::kStandardGravity;
+      // The sliding mass: the soil above the slip circle of the particle run's mechanism
+      // that slides in ky's direction, else above the ky circle; its volume-weighted mean
+      // displacement relative to the base along the chord from entry to exit.
+      postproc::Circle arc = y.critical.circle;
+      Vec2d ea = y.critical.entry, eb = y.critical.exit;
+      std::string from = "the ky circle (no slip circle of the particle run slides in its direction)";
+      if (const postproc::PlasticZone* z = fs.circle_mechanism(dir)) {
+        arc = {z->circle.xc, z->circle.yc, z->circle.r};
+        ea = z->circle.entry, eb = z->circle.exit;
+        from = "the slip circle of the particle run's " + z->side + " mechanism";
+      }
+      const double x_lo = std::min(ea[0], eb[0]), x_hi = std::max(ea[0], eb[0]);
+      const double len = std::hypot(eb[0] - ea[0], eb[1] - ea[1]);
       double mean = 0.0, vol = 0.0;
       if (len > 0.0 && !rel.empty()) {
-        for (std::size_t i = 0; i < fs.moving.size(); ++i) {
-          if (!fs.moving[i]) continue;
-          mean += r.volume()[i] * (rel[i][0] * (b[0] - a[0]) + rel[i][1] * (b[1] - a[1])) / len;
+        for (std::size_t i = 0; i < rel.size(); ++i) {
+          const Vec2d& p = r.x0()[i];
+          if (r.kind()[i] != 0 || p[0] < x_lo || p[0] > x_hi) continue;
+          const double d = p[0] - arc.xc;
+          if (d * d > arc.r * arc.r || p[1] <= arc.yc - std::sqrt(arc.r * arc.r - d * d)) continue;
+          mean += r.volume()[i] * (rel[i][0] * (eb[0] - ea[0]) + rel[i][1] * (eb[1] - ea[1])) / len;
           vol += r.volume()[i];
         }
       }
-      if (vol > 0.0) mean /= vol;
       sj["available"] = true;
       sj["base_record"] = {{"samples", ax.size()}, {"dt_s", dt}, {"resampled", "linear, on the mean row spacing"}};
       sj["newmark_rigid_cm"] = 100.0 * block;
-      sj["sliding_mass_cm"] = 100.0 * mean;
-      sj["slip_direction_from"] = chord;
-      sj["ratio_particle_to_block"] = block > 0.0 ? json(mean / block) : json(nullptr);
+      sj["sliding_mass_from"] = from;
+      if (vol > 0.0) {
+        sj["sliding_mass_cm"] = 100.0 * mean / vol;
+        sj["sliding_mass_area_m2"] = vol;
+      } else {
+        sj["sliding_mass_cm"] = nullptr;
+        sj["sliding_mass_reason"] = rel.empty() ? "no snapshot with displacements" : "no soil particle above the arc";
+      }
+      // A ratio of displacements is read only where the block slides measurably (SLAMMER
+      // reports to 0.1 cm).
+      if (vol > 0.0 && 100.0 * block >= 0.1) {
+        sj["ratio_particle_to_block"] = (mean / vol) / block;
+      } else {
+        sj["ratio_particle_to_block"] = nullptr;
+        char why[160];
+        std::snprintf(why, sizeof why,
+                      "the rigid block %s (ky = %.3g g, base PGA %.3g g): no ratio",
+                      block > 0.0 ? "slides less than 0.1 cm" : "does not slide", y.ky, pga);
+        sj["ratio_reason"] = vol > 0.0 ? std::string(why) : std::string("no sliding mass: no ratio");
+      }
       sj["definition"] =
-          "sliding_mass: volume-weighted mean displacement relative to the base of the moving "
-          "mass, projected on the chord entry->exit; newmark_rigid: SLAMMER rigid block "
-          "(seismic/newmark.h) on histories/base ax, polarity driving the mass downslope";
+          "sliding_mass: volume-weighted mean displacement relative to the base of the soil above the arc "
+          "(sliding_mass_from), projected on its chord entry->exit, positive downslope; newmark_rigid: SLAMMER "
+          "rigid block (seismic/newmark.h) on histories/base ax, polarity driving the mass downslope";
     }
   } catch (const std::exception& e) {
     sj["available"] = false;
@@ -397,12 +455,34 @@ json analyse_results(const AnalyseOptions& opt) {
 void add_analysis_to_summary(json& summary, const json& analysis) {
   summary["performance"] = analysis.at("performance");
   const json& r = analysis.at("residual");
-  // Added to the run driver's monitor figures (crest_settlement_cm, ..._ux_cm), if any.
-  json& res = summary["residual"];
+  // One definition per name; the unit suffix is the only difference between two keys.
+  json res;
   res["base_zone"] = r.at("base_zone");
-  res["crest_settlement_m"] = r.at("crest_settlement_m");
-  res["crest_center_settlement_m"] = r.at("crest_center_settlement_m");
-  res["max_lateral_m"] = r.at("max_lateral_m");
+  const auto both = [&](const std::string& name, const json& metres) {
+    res[name + "_m"] = metres;
+    res[name + "_cm"] = metres.is_number() ? json(100.0 * metres.get<double>()) : json(nullptr);
+  };
+  both("crest_settlement", r.at("crest_settlement_m"));
+  both("crest_center_settlement", r.at("crest_center_settlement_m"));
+  both("max_lateral", r.at("max_lateral_m"));
+  for (const char* g : {"crest_center", "slope_left", "slope_right"})
+    if (r.at("groups").contains(g)) both(std::string(g) + "_ux", r["groups"][g]["residual_ux_m"]);
+  res["definitions"] = {
+      {"frame", "displacements at the last snapshot relative to the base (the mean displacement of the base "
+                "zone's particles); settlement positive downwards, ux positive towards +x"},
+      {"crest_settlement", "minus the mean uy of the crest surface particles"},
+      {"crest_center_settlement", "minus uy of the crest particle nearest the crest's centre"},
+      {"max_lateral", "largest |ux| of the crest, crest centre and slope groups"},
+      {"<group>_ux", "mean ux of the group's particles (slope_left, slope_right: the surface particles of "
+                     "each slope face above the toe level)"}};
+  if (analysis.contains("residual_total_crest_settlement_m")) {
+    both("total_crest_settlement", analysis["residual_total_crest_settlement_m"]);
+    res["definitions"]["total_crest_settlement"] =
+        "crest_settlement plus the reconsolidation settlement of the liquefied sand below the crest";
+  }
+  summary["residual"] = res;
+  summary["failure"] = {{"slip_mechanisms", analysis.at("failure").value("slip_mechanisms", 0)},
+                        {"summary", analysis.at("failure").value("summary", std::string())}};
   json s = analysis.at("screening");
   s.erase("definition");
   summary["screening"] = s;

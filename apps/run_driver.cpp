@@ -433,19 +433,6 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
                                    {"snap_distance_m", sim.monitors()[k].snap_distance}};
   }
   summary["monitors"] = mon;
-  // The screening figures of an embankment, from the monitors of those names (relative to
-  // the base, final values): crest settlement (positive down), lateral displacement of the
-  // toes and the slope faces (positive towards +x).
-  nlohmann::json residual = nlohmann::json::object();
-  const auto final_of = [&](const char* name, int comp) -> std::optional<double> {
-    if (!mon.contains(name)) return std::nullopt;
-    return mon[name][comp == 0 ? "ux_cm" : "uy_cm"].get<double>();
-  };
-  if (auto v = final_of("crest_center", 1)) residual["crest_settlement_cm"] = -*v;
-  for (const char* m : {"crest_center", "toe_left", "toe_right", "slope_left", "slope_right"}) {
-    if (auto v = final_of(m, 0)) residual[std::string(m) + "_ux_cm"] = *v;
-  }
-  if (!residual.empty()) summary["residual"] = residual;
   std::ofstream(opt.out_dir / "summary.json") << embank::json_text(summary, 2) << "\n";
   return summary;
 }

@@ -19,6 +19,12 @@ packages=(
   python3-matplotlib python3-h5py python3-numpy  # postproc/: report figures
 )
 
+# Optional (`scripts/setup.sh --optional`; CI asks for them): the report test in a real
+# headless browser (report.browser; skipped without it).
+if [ "${1:-}" = "--optional" ]; then
+  packages+=(chromium)
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -13,3 +13,9 @@ add_test(NAME verify.quick COMMAND $<TARGET_FILE:embank> verify --all --quick --
 set_tests_properties(verify.quick PROPERTIES LABELS verify ENVIRONMENT
   "OMP_NUM_THREADS=1;EMBANK_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
 
+# The run and calibration reports in a real headless Chromium (tests/report/browser_check.py:
+# offline, no console errors, every image decodes, the tables there); skipped (77) without one.
+add_test(NAME report.browser
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/report_browser_test.sh $<TARGET_FILE:embank> ${EMBANK_TEST_DATA})
+set_tests_properties(report.browser PROPERTIES LABELS unit ENVIRONMENT "OMP_NUM_THREADS=1"
+  SKIP_RETURN_CODE 77 TIMEOUT 180)

@@ -46,8 +46,8 @@ def figure(fid, title, fig, caption=""):
             f'<img alt="{esc(fid)}" src="data:image/png;base64,{png(fig)}"></figure>\n')
 
 
-def table(rows, header=None):
-    out = ['<table>']
+def table(rows, header=None, tid=None):
+    out = [f'<table id="{esc(tid)}">' if tid else '<table>']
     if header:
         out.append("<tr>" + "".join(f"<th>{esc(h)}</th>" for h in header) + "</tr>")
     for r in rows:
@@ -100,6 +100,33 @@ def ux_uy_figure(curves, style="-"):
     for a in axs:
         a.grid(alpha=0.3)
     return fig
+
+
+def nice_factor(x):
+    """The largest of 1, 2, 5 x 10^k not above x (at least 1)."""
+    if not x > 1:
+        return 1
+    k = 10 ** np.floor(np.log10(x))
+    return int(max(m for m in (1, 2, 5, 10) if m * k <= x) * k)
+
+
+def relative_displacement(f, g):
+    """u - u_base of a snapshot group: the base zone's mean displacement removed (the same
+    frame as analysis.json's residuals), or u itself without a base zone."""
+    u = g["displacement"][...][:, :2] if "displacement" in g else np.zeros_like(f["particles/x0"][...])
+    names = [str(n) for n in f["particles"].attrs.get("zone_names", [])]
+    if "base" in names:
+        base = f["particles/zone"][...] == names.index("base")
+        if base.any():
+            return u - u[base].mean(axis=0)
+    return u
+
+
+def exaggeration(u, soil, extent):
+    """A factor that draws the largest soil displacement as about 5 % of the section's
+    height (1 when it is already larger)."""
+    peak = float(np.max(np.hypot(u[soil, 0], u[soil, 1]), initial=0.0))
+    return nice_factor(0.05 * extent / peak) if peak > 0 else 1
 
 
 def snapshots(f):
@@ -160,10 +187,11 @@ def main(argv):
             rows.append(["section", f"crest {s['crest_width']} m, height {s['height']} m, slopes 1:{s['slope_left']} "
                                     f"/ 1:{s['slope_right']}, {len(s.get('foundation', []))} foundation layer(s)"])
         rows.append(["dynamic duration", f"{scene.get('time', {}).get('duration', '')} s"])
-        parts.append(table(rows))
+        parts.append(table(rows, tid="tab-scene"))
         mats = [[m.get("name"), m.get("model"), m.get("E"), m.get("nu"), m.get("density"), m.get("c", ""),
                  m.get("phi", "")] for m in scene.get("materials", [])]
-        parts.append(table(mats, ["material", "model", "E [Pa]", "nu", "density [kg/m3]", "c [Pa]", "phi [deg]"]))
+        parts.append(table(mats, ["material", "model", "E [Pa]", "nu", "density [kg/m3]", "c [Pa]", "phi [deg]"],
+                           tid="tab-materials"))
 
         # ---- input motion
         parts.append("<h2>Input motion (base)</h2>")
@@ -197,103 +225,134 @@ def main(argv):
                 a.grid(alpha=0.3, which="both")
                 parts.append(figure("spectrum", f"Response spectrum, {100 * spec['damping']:.0f} % damping", fig,
                                     f"of the base acceleration resampled at {dt:.4g} s ({spec['method']})."))
-                parts.append(f"<p>PGA {np.max(np.abs(au)) / G:.4g} g, PGV {np.max(np.abs(vel)) * 100:.4g} cm/s, "
-                             f"PGD {np.max(np.abs(disp)) * 100:.4g} cm (of the base wall).</p>")
+                im = analysis.get("input_motion", {})
+                rows = [["PGA [g]", num(im.get("pga_g"))], ["PGV [cm/s]", num(im.get("pgv_cms"))],
+                        ["PGD [cm]", num(im.get("pgd_cm"))], ["Arias intensity [m/s]", num(im.get("arias_mps"))],
+                        ["significant duration D5-95 [s]", num(im.get("d5_95_s"))],
+                        ["CAV [m/s]", num(im.get("cav_mps"))], ["mean period Tm [s]", num(im.get("tm_s"))]]
+                parts.append(table(rows, ["intensity measure of the base motion", "value"], tid="tab-motion"))
+                parts.append(f"<p>{esc(im.get('measures_definition', ''))}.</p>")
             else:
                 parts.append("<p>The base does not move in this run (zero acceleration): no response spectrum.</p>")
         else:
             parts.append("<p>The file holds no base acceleration history.</p>")
 
-        # ---- section before / after
-        parts.append("<h2>Section and failure mechanism</h2>")
+        # ---- section, mechanisms, deformed shape
+        parts.append("<h2>Section, failure mechanism and deformed shape</h2>")
         kind = f["particles/kind"][...]
         x0 = f["particles/x0"][...]
         soil = kind == 0
         snaps = snapshots(f)
         fail = analysis.get("failure", {})
-        circ = fail.get("circle", {})
+        zones = fail.get("zones", [])
+        zone_id = f["particles/zone"][...]
+        zone_names = [str(n) for n in f["particles"].attrs.get("zone_names", [])]
+        lo, hi = x0.min(axis=0), x0.max(axis=0)
+        height = float(hi[1] - lo[1]) or 1.0
+        pad = 0.03 * (hi - lo).max()
+        # Height of one equal-aspect section panel about 6 in wide, with its title and labels.
+        ph = 6.0 * (hi[1] - lo[1] + 2 * pad) / (hi[0] - lo[0] + 2 * pad) + 0.7
+
+        def frame(a):
+            a.set_aspect("equal")
+            a.set_xlim(lo[0] - pad, hi[0] + pad)
+            a.set_ylim(lo[1] - pad, hi[1] + pad)
+            a.set_ylabel("y [m]")
+
+        fig, a = plt.subplots(figsize=(9, ph + 0.3))
+        for k, name in enumerate(zone_names):
+            sel = zone_id == k
+            if sel.any():
+                a.scatter(x0[sel, 0], x0[sel, 1], s=3, color=plt.cm.tab10(k % 10), label=name)
+        frame(a)
+        a.set_xlabel("x [m]")
+        a.legend(loc="lower left", fontsize=8, markerscale=3)
+        parts.append(figure("zones", "Section: zones", fig, "initial particle positions coloured by zone."))
         if snaps:
             last = snaps[-1]
-            pos = last["position"][...] if "position" in last else x0
-            fig, axs = plt.subplots(2, 1, figsize=(9, 7), sharex=True, sharey=True)
-            zone = f["particles/zone"][...]
-            axs[0].scatter(x0[:, 0], x0[:, 1], c=zone, s=3, cmap="tab10")
-            axs[0].set_title("before (initial positions, coloured by zone)")
+            u_rel = relative_displacement(f, last)
+            k_ex = exaggeration(u_rel, soil, height)
+            fig, axs = plt.subplots(2, 1, figsize=(9, 2 * ph + 0.3), sharex=True, sharey=True)
+            a = axs[0]
             if "plastic_strain" in last:
                 ep = last["plastic_strain"][...]
-                sc = axs[1].scatter(pos[soil, 0], pos[soil, 1], c=ep[soil], s=3, cmap="viridis")
-                fig.colorbar(sc, ax=axs[1], label="equivalent plastic strain")
-                what = "coloured by accumulated equivalent plastic strain"
+                sc = a.scatter(x0[soil, 0], x0[soil, 1], c=ep[soil], s=3, cmap="viridis")
+                fig.colorbar(sc, ax=a, label="equivalent plastic strain [-]")
             else:
-                u = last["displacement"][...] if "displacement" in last else np.zeros_like(x0)
-                sc = axs[1].scatter(pos[soil, 0], pos[soil, 1], c=np.hypot(u[soil, 0], u[soil, 1]), s=3)
-                fig.colorbar(sc, ax=axs[1], label="|displacement| [m]")
-                what = "coloured by displacement (no plastic strain in the file)"
-            axs[1].scatter(pos[~soil, 0], pos[~soil, 1], c="0.6", s=2)
-            axs[1].set_title(f"after: t = {last.attrs['time']:.4g} s ({last.attrs['stage']}), {what}")
-            poly = np.array(fail.get("slip_polyline_m", []))
-            # Only an arc that enters and leaves the ground is a slip surface; the axes keep to
-            # the section whatever is drawn.
-            arc = circ.get("fitted") and "entry_m" in circ and "exit_m" in circ
-            lo = np.minimum(x0.min(axis=0), pos.min(axis=0))
-            hi = np.maximum(x0.max(axis=0), pos.max(axis=0))
-            pad = 0.05 * (hi - lo).max()
-            for a in axs:
-                a.set_aspect("equal")
-                if len(poly):
-                    a.plot(poly[:, 0], poly[:, 1], "r.-", ms=3, lw=1, label="slip surface (band centre)")
-                if arc:
-                    xs = np.linspace(min(circ["entry_m"][0], circ["exit_m"][0]),
-                                     max(circ["entry_m"][0], circ["exit_m"][0]), 200)
-                    ys = circ["yc_m"] - np.sqrt(np.maximum(0, circ["r_m"] ** 2 - (xs - circ["xc_m"]) ** 2))
-                    a.plot(xs, ys, "m--", lw=1.2, label="fitted circle")
-                a.set_xlim(lo[0] - pad, hi[0] + pad)
-                a.set_ylim(lo[1] - pad, hi[1] + pad)
-            if circ.get("fitted") and not arc:
-                circ = dict(circ, message="the fitted circle does not meet the ground on both sides: "
-                                          "no slip surface (distributed plastic strain)")
-                circ["fitted"] = False
-            if len(poly) or arc:
-                axs[0].legend(loc="lower left", fontsize=8)
-            axs[1].set_xlabel("x [m]")
-            parts.append(figure("section", "Section before and after", fig,
-                                "failure surface: " + (circ.get("message", "") if not circ.get("fitted")
-                                                       else "fitted circle and band polyline")))
-            # several times
+                a.scatter(x0[soil, 0], x0[soil, 1], c="0.7", s=3)
+                a.text(0.5, 0.5, "no plastic strain in the file", transform=a.transAxes, ha="center")
+                fig.colorbar(plt.cm.ScalarMappable(cmap="viridis"), ax=a, label="(none)")
+            a.scatter(x0[~soil, 0], x0[~soil, 1], c="0.6", s=2)
+            for zi, z in enumerate(zones):
+                if not z.get("slip_mechanism"):
+                    continue
+                cl = np.array(z.get("centre_line_m", []))
+                if len(cl):
+                    a.plot(cl[:, 0], cl[:, 1], "r.-", ms=3, lw=1.2,
+                           label=f"{z['side']}: shear band centre line")
+                c = z.get("circle")
+                if c:
+                    xs = np.linspace(min(c["entry_m"][0], c["exit_m"][0]), max(c["entry_m"][0], c["exit_m"][0]), 200)
+                    ys = c["yc_m"] - np.sqrt(np.maximum(0, c["r_m"] ** 2 - (xs - c["xc_m"]) ** 2))
+                    a.plot(xs, ys, "m--", lw=1.4, label=f"{z['side']}: slip circle R = {c['r_m']:.2f} m")
+            if any(z.get("slip_mechanism") for z in zones):
+                a.legend(loc="lower left", fontsize=7)
+            frame(a)
+            a.set_title(f"plastic strain at t = {last.attrs['time']:.4g} s ({last.attrs['stage']}) on the initial "
+                        "positions, with the mechanisms", fontsize=9)
+            a = axs[1]
+            um = 100 * np.hypot(u_rel[:, 0], u_rel[:, 1])
+            a.scatter(x0[soil, 0], x0[soil, 1], c="0.88", s=3)
+            p = x0 + k_ex * u_rel
+            sc = a.scatter(p[soil, 0], p[soil, 1], c=um[soil], s=3, cmap="plasma")
+            fig.colorbar(sc, ax=a, label="|u - u_base| [cm]")
+            frame(a)
+            a.set_xlabel("x [m]")
+            a.set_title(f"deformed shape at t = {last.attrs['time']:.4g} s, displacements x {k_ex} "
+                        "(grey: before)", fontsize=9)
+            parts.append(figure("section", "Mechanisms and deformed shape", fig,
+                                f"{fail.get('summary', 'no failure analysis')}. Displacements relative to the base "
+                                f"(the mean of the base zone), drawn {k_ex} times their size."))
+            # several times, one colour scale
             pick = sorted(set(np.linspace(0, len(snaps) - 1, min(4, len(snaps))).round().astype(int)))
-            fig, axs = plt.subplots(len(pick), 1, figsize=(9, 2.6 * len(pick)), sharex=True, sharey=True, squeeze=False)
-            for a, k in zip(axs[:, 0], pick):
+            has_ep = all("plastic_strain" in snaps[k] for k in pick)
+            vals = [(snaps[k]["plastic_strain"][...] if has_ep else
+                     100 * np.hypot(*relative_displacement(f, snaps[k]).T)) for k in pick]
+            vmax = max(float(np.max(v[soil], initial=0.0)) for v in vals) or 1.0
+            label = "equivalent plastic strain [-]" if has_ep else "|u - u_base| [cm]"
+            fig, axs = plt.subplots(len(pick), 1, figsize=(9, ph * len(pick) + 0.3), sharex=True, sharey=True,
+                                    squeeze=False)
+            for a, k, v in zip(axs[:, 0], pick, vals):
                 g = snaps[k]
-                p = g["position"][...] if "position" in g else x0
-                if "plastic_strain" in g:
-                    c = g["plastic_strain"][...][soil]
-                elif "displacement" in g:
-                    u = g["displacement"][...]
-                    c = np.hypot(u[soil, 0], u[soil, 1])
-                else:
-                    c = "k"
-                a.scatter(p[soil, 0], p[soil, 1], c=c, s=2)
-                a.set_aspect("equal")
+                pp = x0 + k_ex * relative_displacement(f, g)
+                sc = a.scatter(pp[soil, 0], pp[soil, 1], c=v[soil], s=2, vmin=0, vmax=vmax, cmap="viridis")
+                frame(a)
                 a.set_title(f"snapshot {k}: t = {g.attrs['time']:.4g} s ({g.attrs['stage']})", fontsize=9)
+            axs[-1, 0].set_xlabel("x [m]")
+            fig.colorbar(sc, ax=axs[:, 0].tolist(), label=label, shrink=0.8)
             parts.append(figure("snapshots", "Snapshots", fig,
-                                "plastic strain where the file has it, else |displacement|."))
+                                f"coloured by {label} on one scale; deformed shape, displacements relative to the "
+                                f"base x {k_ex}."))
         else:
             parts.append("<p>The file holds no snapshot.</p>")
+        parts.append(f"<p><b>Failure mechanism:</b> {esc(fail.get('summary', 'not analysed'))}</p>")
         rows = [["moving particles (|u - u_base| > %s m)" % fail.get("moving_threshold_m", ""),
                  fail.get("moving_particles", "")],
                 ["moving mass area [m2]", fail.get("moving_area_m2", "")],
-                ["largest plastic strain", fail.get("max_plastic_strain", "")]]
-        if circ.get("fitted"):
-            rows += [["circle centre [m]", f"({circ['xc_m']:.3f}, {circ['yc_m']:.3f})"],
-                     ["radius [m]", f"{circ['r_m']:.3f}"],
-                     ["fit residual rms / max [m]", f"{circ['rms_residual_m']:.3g} / {circ['max_residual_m']:.3g}"]]
-            if "entry_m" in circ:
-                rows += [["entry / exit [m]", f"{circ['entry_m']} / {circ['exit_m']}"],
-                         ["depth [m]", f"{circ['depth_m']:.3f}"],
-                         ["sliding mass area [m2]", f"{circ['sliding_area_m2']:.3f}"]]
-        else:
-            rows.append(["circle fit", circ.get("message", "not done")])
-        parts.append(table(rows))
+                ["largest plastic strain [-]", fail.get("max_plastic_strain", "")]]
+        parts.append(table(rows, tid="tab-failure"))
+        if zones:
+            zr = []
+            for z in zones:
+                c = z.get("circle")
+                zr.append([z["side"], z["particles"], f"{z['area_m2']:.3g}", f"{z['length_m']:.3g}",
+                           f"{z['thickness_m']:.3g}", "yes" if z.get("slip_mechanism") else "no",
+                           (f"R {c['r_m']:.2f} m, entry ({c['entry_m'][0]:.2f}, {c['entry_m'][1]:.2f}), exit "
+                            f"({c['exit_m'][0]:.2f}, {c['exit_m'][1]:.2f}), depth {c['depth_m']:.2f} m, sliding "
+                            f"area {c['sliding_area_m2']:.3g} m2, rms residual {c['rms_residual_m']:.2g} m"
+                            if c else z.get("no_circle_reason", ""))])
+            parts.append(table(zr, ["side", "particles", "area [m2]", "length [m]", "thickness [m]",
+                                    "shear band", "slip circle, or why none"], tid="tab-zones"))
 
         # ---- water
         water = scene.get("water", {})
@@ -395,13 +454,16 @@ def main(argv):
         parts.append("<h2>Residual displacements (relative to the base)</h2>")
         res = analysis.get("residual", {})
         groups = res.get("groups", {})
+        parts.append("<p>Signs: ux positive towards +x, uy positive upwards; a settlement is -uy (positive "
+                     "downwards). Displacements at the last snapshot, relative to the base (the mean displacement "
+                     f"of the {esc(res.get('base_zone') or 'fixed frame: no base zone')} particles).</p>")
         parts.append(table([[k, num(v["residual_ux_m"]), num(v["residual_uy_m"]), num(v["residual_total_m"]),
                              v["particles"]] for k, v in groups.items()],
-                           ["group", "ux [m]", "uy [m]", "total [m]", "particles"]))
-        parts.append(f"<p>Crest settlement (mean of the crest surface particles, positive down): "
-                     f"{esc(res.get('crest_settlement_m'))} m; at the crest centre: "
-                     f"{esc(res.get('crest_center_settlement_m'))} m. Base: "
-                     f"{esc(res.get('base_zone') or 'none (fixed frame)')}.</p>")
+                           ["group", "ux [m]", "uy [m]", "total [m]", "particles"], tid="tab-residual"))
+        parts.append(f"<p>Crest settlement (minus the mean uy of the crest surface particles): "
+                     f"{esc(res.get('crest_settlement_m'))} m; at the crest centre (the crest particle nearest "
+                     f"its middle): {esc(res.get('crest_center_settlement_m'))} m; largest lateral displacement "
+                     f"(|ux| of the crest and slope groups): {esc(res.get('max_lateral_m'))} m.</p>")
         recon = analysis.get("reconsolidation", {})
         if "crest_settlement_m" in recon:
             parts.append(f"<p>Reconsolidation of the liquefied sand below the crest (Ishihara and Yoshimine): "
@@ -411,14 +473,28 @@ def main(argv):
                          "</p>")
         csv = os.path.join(os.path.dirname(apath), "residual_displacements.csv")
         if os.path.exists(csv):
-            data = np.genfromtxt(csv, delimiter=",", names=True, dtype=None, encoding="utf-8")
-            names = [n for n in data.dtype.names if n.endswith("_ux_m")]
-            if data.size > 0 and names:
-                tt = np.atleast_1d(data["time_s"])
-                fig = ux_uy_figure([(n[:-5], tt, np.atleast_1d(data[n[:-5] + "_ux_m"]),
-                                     np.atleast_1d(data[n[:-5] + "_uy_m"])) for n in names], ".-")
+            data = np.atleast_1d(np.genfromtxt(csv, delimiter=",", names=True, dtype=None, encoding="utf-8"))
+            names = [n[:-5] for n in data.dtype.names if n.endswith("_ux_m")] if data.dtype.names else []
+            # The dynamic clock only: the initial and geostatic rows are before it (the
+            # displacements are re-referenced at the end of the geostatic stage).
+            keep = np.array([str(st) not in ("initial", "geostatic") for st in data["stage"]]) if names else []
+            if names and np.any(keep):
+                tt = data["time_s"][keep]
+                curves, seen = [], {}
+                for n in names:
+                    ux, uy = data[n + "_ux_m"][keep], data[n + "_uy_m"][keep]
+                    same = next((m for m, (ox, oy) in seen.items() if np.array_equal(ox, ux) and np.array_equal(oy, uy)),
+                                None)
+                    if same is not None:  # a monitor on a group's particle: one line, both names
+                        curves = [(c[0] + " = " + n if c[0] == same else c[0],) + c[1:] for c in curves]
+                        continue
+                    seen[n] = (ux, uy)
+                    curves.append((n, tt, ux, uy))
+                fig = ux_uy_figure(curves, ".-")
                 parts.append(figure("residual", "Displacement relative to the base, at the snapshots", fig,
-                                    "CSV: residual_displacements.csv"))
+                                    "dynamic and settle stages (the clock of the dynamic stage; the geostatic "
+                                    "stage's settlement is not included: displacements are re-referenced at its "
+                                    "end). CSV: residual_displacements.csv"))
         mons = [n for n in (f["histories/monitors"] if "histories/monitors" in f else [])]
         if mons:
             g = f["histories/monitors"]
@@ -435,21 +511,29 @@ def main(argv):
             parts.append(table([[c.get("criterion"), c.get("what", c.get("note", "")), num(c.get("value_m")),
                                  num(c.get("limit_m")), num(c.get("margin_m")),
                                  {True: "PASS", False: "FAIL", None: "n/a"}[c.get("pass")]] for c in checks],
-                               ["criterion", "definition", "value [m]", "allowable [m]", "margin [m]", "result"]))
+                               ["criterion", "definition", "value [m]", "allowable [m]", "margin [m]", "result"],
+                               tid="tab-performance"))
             parts.append(f"<p>Overall: <b>{'PASS' if perf.get('pass') else 'FAIL'}</b></p>")
         else:
-            parts.append("<p>The scene sets no [criteria]: nothing checked.</p>")
+            parts.append(table([["none", "the scene sets no [criteria]: nothing checked", "", "", "", "n/a"]],
+                               ["criterion", "definition", "value [m]", "allowable [m]", "margin [m]", "result"],
+                               tid="tab-performance"))
 
         # ---- screening comparison
         parts.append("<h2>Screening comparison (Newmark rigid block)</h2>")
         scr = analysis.get("screening", {})
         if scr.get("available"):
+            def val(key, why):
+                v = scr.get(key)
+                return num(v) if v is not None else "n/a: " + scr.get(why, "not computed")
             parts.append(table([["ky (Bishop, scene) [g]", num(scr["ky_g"])],
                                 ["sliding direction", scr["direction"]],
                                 ["Newmark rigid block [cm]", num(scr["newmark_rigid_cm"])],
-                                ["particle run: sliding mass along the slip direction [cm]", num(scr["sliding_mass_cm"])],
-                                ["ratio particle / block", num(scr["ratio_particle_to_block"])],
-                                ["definition", scr["definition"]]]))
+                                ["particle run: sliding mass along its chord [cm]",
+                                 val("sliding_mass_cm", "sliding_mass_reason")],
+                                ["sliding mass", scr.get("sliding_mass_from", "")],
+                                ["ratio particle / block", val("ratio_particle_to_block", "ratio_reason")],
+                                ["definition", scr["definition"]]], tid="tab-screening"))
         else:
             parts.append(f"<p>Not available: {esc(scr.get('reason', 'no analysis'))}</p>")
 
@@ -463,7 +547,7 @@ def main(argv):
         if summary is not None:
             parts.append("<h3>summary.json</h3>")
             parts.append(table([[k, num(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v]
-                                for k, v in flatten(summary)], ["key", "value"]))
+                                for k, v in flatten(summary)], ["key", "value"], tid="tab-summary"))
         else:
             parts.append("<p>No summary.json beside the results file (the run did not finish).</p>")
         if "histories/energy/time" in f and len(f["histories/energy/time"]) > 1:

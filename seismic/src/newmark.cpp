@@ -40,14 +40,12 @@ double integrate_rigid(std::span<const double> accel, double dt, const YieldAcce
     const double a = accel[k] * opt.scale;
     const double tk = t.value();
     // Direction of the resisting acceleration (SLAMMER: n = sign(v) while moving; at rest
-    // n = sign(a) beyond the yield level, a / t below it, so that y = 0 there).
-    double n;
-    if (std::abs(v) < 1e-15) {
-      n = std::abs(a) > tk ? std::copysign(1.0, a) : a / tk;
-    } else {
-      n = std::copysign(1.0, v);
-    }
-    double y_new = a - n * tk;
+    // n = sign(a) beyond the yield level, a / t below it, so that y = 0 there). Below it y
+    // is set to zero exactly: a - (a / tk) tk is not, and its round-off would creep the
+    // block on by about 1e-17 m/s2 per step.
+    const bool stuck = std::abs(v) < 1e-15 && std::abs(a) <= tk;
+    const double n = std::abs(v) < 1e-15 ? std::copysign(1.0, a) : std::copysign(1.0, v);
+    double y_new = stuck ? 0.0 : a - n * tk;
     double v_new = v + half_dt * (y_new + y);
     if (v_new <= 0.0) {  // one-directional: the block never moves upslope
       v_new = 0.0;

@@ -390,7 +390,17 @@ assert o["performance"]["pass"] is False
 summary = json.load(open(os.path.join(sys.argv[2], "summary.json")))  # embank run adds the table
 assert summary["performance"] == o["performance"], summary.get("performance")
 assert summary["residual"]["crest_settlement_m"] == r["crest_settlement_m"]
-assert o["failure"]["has_plastic_strain"] is False and o["failure"]["circle"]["fitted"] is False
+# One name per definition: a quantity in two units differs by the suffix only, by 100 exactly.
+res = summary["residual"]
+for k, v in res.items():
+    if k.endswith("_cm"):
+        assert k[:-3] + "_m" in res, k
+        assert (v is None and res[k[:-3] + "_m"] is None) or v == 100.0 * res[k[:-3] + "_m"], k
+assert "crest_center_settlement_m" in res and "crest_center_settlement_cm" in res
+f = o["failure"]
+assert f["has_plastic_strain"] is False and f["zones"] == [] and f["slip_mechanisms"] == 0
+assert f["summary"].endswith("no slip mechanism"), f["summary"]
+assert summary["failure"]["summary"] == f["summary"]
 assert o["screening"]["available"] is False  # elastic soil: no ky
 out = sys.argv[2]
 for f in ("analysis.json", "residual_displacements.csv", "histories/base.csv", "histories/monitors_top.csv"):
@@ -413,6 +423,15 @@ s = o["screening"]
 assert s["available"] is True, s
 assert s["ky_g"] == st["ky_g"], (s["ky_g"], st["ky_g"])
 assert s["newmark_rigid_cm"] >= 0.0 and s["base_record"]["samples"] > 10
+# No ratio of near-zero numbers and no sentinel: a number, or null with the reason.
+if s["ratio_particle_to_block"] is None:
+    assert s["ratio_reason"], s
+else:
+    assert s["newmark_rigid_cm"] >= 0.1, s
+assert s["sliding_mass_cm"] is not None or s["sliding_mass_reason"], s
+for z in o["failure"]["zones"]:
+    assert (z["circle"] is None) == ("no_circle_reason" in z), z
+    assert z["circle"] is None or z["slip_mechanism"], z
 PY
     ;;
   report_html)
