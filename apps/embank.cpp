@@ -211,6 +211,8 @@ int main(int argc, char** argv) {
   embank::app::ReportOptions rep_opt;
   report_cmd->add_option("results", rep_opt.results, "Results file (results.h5)")->required();
   report_cmd->add_option("-o,--output", rep_opt.output, "HTML file (default: report.html beside the results)");
+  report_cmd->add_flag("--animation", rep_opt.animation,
+                       "Also an animation of the run (an animated GIF of the snapshots, deformed shape)");
   report_cmd->add_flag("--json", json, "One JSON object");
   std::string ky_from;
   newmark->add_option("--ky-from", ky_from, "Take ky from the critical circle of this scene (embank stability)")

@@ -83,6 +83,7 @@ nlohmann::json make_report(const ReportOptions& opt) {
   const auto summary = opt.results.parent_path() / "summary.json";
   std::vector<std::string> args{py, script.string(), opt.results.string(), analysis.string(), out.string()};
   if (std::filesystem::exists(summary)) args.push_back(summary.string());
+  if (opt.animation) args.push_back("--animation");
   run_script(args, script);
   return {{"report", out.string()}, {"analysis", analysis.string()}, {"python", py}, {"script", script.string()}};
 }

@@ -20,6 +20,7 @@ namespace embank::app {
 struct ReportOptions {
   std::filesystem::path results;
   std::filesystem::path output;  ///< empty: report.html beside the results file
+  bool animation = false;        ///< also an animated GIF of the snapshots in the page
 };
 
 /// {"report", "analysis", "python", "script"}.

@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
 """One self-contained HTML report of an embank results file.
 
-Usage: embank_report.py RESULTS.h5 ANALYSIS.json OUT.html [SUMMARY.json]
+Usage: embank_report.py RESULTS.h5 ANALYSIS.json OUT.html [SUMMARY.json] [--animation]
        embank_report.py --calibration CALIBRATION.json OUT.html
+
+--animation adds an animated GIF of every snapshot (at most 60 frames; Pillow, which
+Debian's python3-matplotlib brings).
 
 Called by `embank report` and at the end of `embank run` (apps/report_command.cpp), which
 first write ANALYSIS.json (`embank analyse`); with --calibration by `embank calibrate -o DIR`
@@ -19,6 +22,7 @@ import io
 import json
 import os
 import sys
+import tempfile
 
 import h5py
 import matplotlib
@@ -148,7 +152,42 @@ def snapshots(f):
     return out
 
 
+def animation_figure(f, snaps, x0, soil, k_ex, frame):
+    """An animated GIF of the snapshots (deformed shape x k_ex, one colour scale), as a figure."""
+    from matplotlib.animation import PillowWriter
+    pick = sorted(set(np.linspace(0, len(snaps) - 1, min(60, len(snaps))).round().astype(int)))
+    has_ep = all("plastic_strain" in snaps[k] for k in pick)
+    vals = [snaps[k]["plastic_strain"][...] if has_ep else 100 * np.hypot(*relative_displacement(f, snaps[k]).T)
+            for k in pick]
+    vmax = max(float(np.max(v[soil], initial=0.0)) for v in vals) or 1.0
+    label = "equivalent plastic strain [-]" if has_ep else "|u - u_base| [cm]"
+    fig, a = plt.subplots(figsize=(9, 3.4))
+    sc = a.scatter(x0[soil, 0], x0[soil, 1], c=vals[0][soil], s=3, vmin=0, vmax=vmax, cmap="viridis")
+    fig.colorbar(sc, ax=a, label=label)
+    frame(a)
+    a.set_xlabel("x [m]")
+    title = a.set_title("", fontsize=9)
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "run.gif")
+        writer = PillowWriter(fps=4)
+        with writer.saving(fig, path, dpi=70):
+            for k, v in zip(pick, vals):
+                g = snaps[k]
+                sc.set_offsets(x0[soil] + k_ex * relative_displacement(f, g)[soil])
+                sc.set_array(v[soil])
+                title.set_text(f"t = {g.attrs['time']:.4g} s ({g.attrs['stage']}), displacements x {k_ex}")
+                writer.grab_frame()
+        with open(path, "rb") as gif:
+            b64 = base64.b64encode(gif.read()).decode("ascii")
+    plt.close(fig)
+    return (f'<figure id="fig-animation"><figcaption><b>Animation of the run</b> {len(pick)} snapshots, 4 per '
+            f'second; coloured by {esc(label)}; deformed shape, displacements relative to the base x {k_ex}.'
+            f'</figcaption><img alt="animation" src="data:image/gif;base64,{b64}"></figure>\n')
+
+
 def main(argv):
+    animate = "--animation" in argv
+    argv = [a for a in argv if a != "--animation"]
     if len(argv) >= 2 and argv[1] == "--calibration":
         if len(argv) < 4:
             print(__doc__, file=sys.stderr)
@@ -333,6 +372,8 @@ def main(argv):
             parts.append(figure("snapshots", "Snapshots", fig,
                                 f"coloured by {label} on one scale; deformed shape, displacements relative to the "
                                 f"base x {k_ex}."))
+            if animate:
+                parts.append(animation_figure(f, snaps, x0, soil, k_ex, frame))
         else:
             parts.append("<p>The file holds no snapshot.</p>")
         parts.append(f"<p><b>Failure mechanism:</b> {esc(fail.get('summary', 'not analysed'))}</p>")
@@ -701,6 +742,22 @@ def system_figures(r):
     return parts
 
 
+def param_display(key):
+    """(name, unit, factor) in which an engineer reads a calibrated parameter: c in kPa,
+    angles in degrees, ratios as they are."""
+    names = {"c_pa": ("cohesion c", "kPa", 1e-3), "phi_deg": ("friction angle phi", "deg", 1.0),
+             "h": ("damping ratio h", "-", 1.0)}
+    if key in names:
+        return names[key]
+    if key.endswith("_pa"):
+        return key[:-3], "kPa", 1e-3
+    if key.endswith("_deg"):
+        return key[:-4], "deg", 1.0
+    if key.endswith("_hz"):
+        return key[:-3], "Hz", 1.0
+    return key, "-", 1.0
+
+
 def calibration_report(cpath, outpath):
     r = json.load(open(cpath, encoding="utf-8"))
     kind = r.get("kind", "?")
@@ -721,10 +778,17 @@ def calibration_report(cpath, outpath):
     rows = []
     for n in order:
         b = r.get("bounds", {}).get(n, [None, None])
-        rows.append([n, fmt(r["parameters"][n]), fmt(r.get("std_error", {}).get(n, "not computed")),
-                     f"[{fmt(b[0]) if b[0] is not None else '-inf'}, {fmt(b[1]) if b[1] is not None else 'inf'}]",
-                     fmt(r.get("start", {}).get(n))])
-    parts.append(table(rows, ["parameter", "value", "std error", "bounds", "start"]))
+        name, unit, scale = param_display(n)
+        v = r["parameters"][n]
+        se = r.get("std_error", {}).get(n)
+        eng = lambda x: "" if x is None else f"{x * scale:.4g}"
+        rows.append([f"{name} [{unit}]", eng(v), eng(se) if se is not None else "not computed",
+                     f"{eng(v - 1.96 * se)} to {eng(v + 1.96 * se)}" if se is not None else "",
+                     f"[{eng(b[0]) if b[0] is not None else '-inf'}, {eng(b[1]) if b[1] is not None else 'inf'}]",
+                     eng(r.get("start", {}).get(n)),
+                     f"{n} = {fmt(v)}" + (f", std error {fmt(se)}" if se is not None else "")])
+    parts.append(table(rows, ["parameter", "value", "std error", "95 % interval (value +- 1.96 std error)",
+                              "bounds", "start", "calibration.json"], tid="tab-parameters"))
     if "drucker_prager" in r:
         d = r["drucker_prager"]
         parts.append(table([[k, fmt(v)] for k, v in d.items()], ["Drucker-Prager match", "value"]))
@@ -738,7 +802,7 @@ def calibration_report(cpath, outpath):
     corr = r.get("correlation", [])
     if corr:
         parts.append(table([[order[i]] + [f"{c:.4f}" for c in row] for i, row in enumerate(corr)],
-                           [""] + list(order)))
+                           [""] + list(order), tid="tab-correlation"))
         parts.append(f"<p>Largest off-diagonal |correlation| {fmt(r.get('max_correlation'))}, condition number of "
                      f"the correlation matrix {fmt(r.get('condition_number'))} (ill-conditioned above 0.95 or "
                      f"1e3): <b>{'ill-conditioned' if r.get('ill_conditioned') else 'well-conditioned'}</b>.</p>")
@@ -746,7 +810,8 @@ def calibration_report(cpath, outpath):
         parts.append("<p>No covariance (rank-deficient Jacobian): no standard errors or correlations.</p>")
 
     parts.append("<h2>Optimisation</h2>")
-    rows = [["cost initial", fmt(r.get("cost_initial"))], ["cost final", fmt(r.get("cost_final"))],
+    rows = [["cost initial (half the sum of squared, loss-weighted residuals)", fmt(r.get("cost_initial"))],
+            ["cost final", fmt(r.get("cost_final"))],
             ["iterations", fmt(r.get("iterations"))], ["simulations", fmt(r.get("simulations"))],
             ["wall time [s]", fmt(r.get("wall_s"))], ["residuals", fmt(r.get("residuals"))],
             ["residual sigma", fmt(r.get("residual_sigma"))], ["termination", fmt(r.get("termination"))]]
@@ -754,7 +819,7 @@ def calibration_report(cpath, outpath):
               "cost_final_check", "rms_final_check"):
         if k in r:
             rows.append([k, fmt(r[k])])
-    parts.append(table(rows))
+    parts.append(table(rows, tid="tab-optimisation"))
     if len(r.get("starts", [])) > 1:
         parts.append(table([[i, ", ".join(f"{k} = {fmt(v)}" for k, v in s["start"].items()),
                              ", ".join(f"{k} = {fmt(v)}" for k, v in s["parameters"].items()),

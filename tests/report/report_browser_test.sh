@@ -46,10 +46,17 @@ check_page "run report" "$tmp/out/report.html" --min-images 5 \
   --table tab-scene:5 --table tab-materials:1 --table tab-motion:7 --table tab-failure:3 \
   --table tab-residual:1 --table tab-performance:1 --table tab-summary:10 --timeout 60
 
+# The same run's report with the animation (an animated GIF): it must decode too.
+"$embank" report "$tmp/out/results.h5" -o "$tmp/anim.html" --animation >/dev/null 2>"$tmp/anim.err" \
+  || fail "report --animation: $(cat "$tmp/anim.err")"
+grep -q 'id="fig-animation"' "$tmp/anim.html" || fail "report --animation: no animation in the page"
+check_page "report with animation" "$tmp/anim.html" --min-images 6 --timeout 60
+
 # A calibration report (embank calibrate -o DIR writes DIR/calibration.html).
 ex="$data/../../calibration/examples"
 "$embank" calibrate "$ex/strength.toml" -o "$tmp/cal" >/dev/null 2>"$tmp/cal.err" \
   || fail "calibrate: $(cat "$tmp/cal.err")"
 [ -s "$tmp/cal/calibration.html" ] || fail "no calibration.html: $(cat "$tmp/cal.err")"
-check_page "calibration report" "$tmp/cal/calibration.html" --min-images 1 --timeout 60
+check_page "calibration report" "$tmp/cal/calibration.html" --min-images 1 --table tab-parameters:2 \
+  --table tab-correlation:2 --table tab-optimisation:5 --timeout 60
 exit $failed
