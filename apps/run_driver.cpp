@@ -293,7 +293,6 @@ nlohmann::json run_scene(const Scene& scene, const RunOptions& opt) {
   summary["soil_particles"] = sim.soil_count();
   summary["bonds"] = sim.elastic().bond_count() / 2;
   summary["dt_s"] = dt.dt;
-  summary["dt"] = dt.dt;
   summary["dt_limit"] = dt.limit;
   summary["plastic"] = sim.plastic();
   summary["contact"] = sim.contact() != nullptr;

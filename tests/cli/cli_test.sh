@@ -22,7 +22,7 @@ import json, sys
 text = open(sys.argv[1]).read()
 obj = json.loads(text)
 assert isinstance(obj, dict)
-for k in ("particles", "steps", "dt", "wall_s", "monitors"):
+for k in ("particles", "steps", "dt_s", "wall_s", "monitors"):
     assert k in obj, k
 assert "top" in obj["monitors"]
 assert text.strip().count("\n") == 0
