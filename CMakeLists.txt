@@ -20,6 +20,17 @@ if(EMBANK_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer instrumentation with AddressSanitizer and UndefinedBehaviorSanitizer on every
+# target, and the fuzz targets fuzz_<name> (tests/fuzz; scripts/fuzz.sh). Needs clang.
+option(EMBANK_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(EMBANK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "EMBANK_FUZZ needs clang: CC=clang CXX=clang++ cmake -DEMBANK_FUZZ=ON (scripts/fuzz.sh)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

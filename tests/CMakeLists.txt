@@ -19,3 +19,5 @@ add_test(NAME report.browser
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/report_browser_test.sh $<TARGET_FILE:embank> ${EMBANK_TEST_DATA})
 set_tests_properties(report.browser PROPERTIES LABELS unit ENVIRONMENT "OMP_NUM_THREADS=1"
   SKIP_RETURN_CODE 77 TIMEOUT 180)
+
+add_subdirectory(fuzz)

@@ -479,6 +479,7 @@ std::vector<Row> run_liquefaction_column(bool quick) {
   };
   for (const int nrows : resolutions) {
     const auto t0 = std::chrono::steady_clock::now();
+    bool settled = true;  // both columns' geostatic stages met their tolerances
     const auto column = [&](bool liquefiable, Accelerations& acc) {
       ColumnSetup c;
       c.height = height;
@@ -494,9 +495,7 @@ std::vector<Row> run_liquefaction_column(bool quick) {
       MaterialSpec loose = material("loose", 2.0 * rho_loose * 100.0 * 100.0 * 1.3, 0.3, rho_loose);
       loose.model = dense.model;
       loose.friction_angle = 30.0;
-      // 1 kPa (2 % of the strength at mid-layer): with c = 0 the geostatic stage never settled
-      // (force ratio 0.4 to 0.9 after 400000 steps, kinetic ratio 1e-6).
-      loose.cohesion = 1000.0;
+      loose.cohesion = 0.0;  // a cohesionless loose sand
       loose.cutting = false;
       loose.liquefiable = liquefiable;
       loose.n1_60 = n160;
@@ -526,9 +525,8 @@ std::vector<Row> run_liquefaction_column(bool quick) {
       s.output.history_interval = 0.0;
       water::resolve_water(s);
       auto sim = std::make_unique<Simulation>(s);
-      // The geostatic stage's state is reported, not required: at the finer resolutions its
-      // force ratio stays above the tolerance at rest (docs/liquefaction.md).
       const auto geo = sim->run_geostatic(nullptr);
+      settled = settled && geo.converged;
       std::fprintf(stderr,
                    "liquefaction_column rows %d%s: geostatic %s, force ratio %.3g (largest at particle %lld, y = "
                    "%.3f m), kinetic ratio %.3g\n",
@@ -604,6 +602,9 @@ std::vector<Row> run_liquefaction_column(bool quick) {
     rows.push_back(make_row("liquefaction_column",
                             "reconsolidation settlement vs Ishihara-Yoshimine by hand with the screening's FS [m] (rel)",
                             s.lattice.l0, ps.size(), sim->total_steps(), wall, settle_run, settle_hand, 0.25));
+    rows.push_back(make_row("liquefaction_column",
+                            "geostatic stage converged in both columns (1 = yes) (abs)", s.lattice.l0, ps.size(),
+                            sim->total_steps(), wall, settled ? 1.0 : 0.0, 1.0, 0.0));
   }
   return rows;
 }

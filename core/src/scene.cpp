@@ -1489,7 +1489,7 @@ std::optional<double> WaterSpec::level_at(double x) const {
 
 double PoreGrid::value(double x, double y) const {
   if (empty()) return 0.0;
-  const double fx = (x - x0) / spacing, fy = (y - y0) / spacing;
+  const double fx = (wrap(x) - x0) / spacing, fy = (y - y0) / spacing;
   if (!(fx >= 0.0 && fy >= 0.0 && fx <= nx - 1 && fy <= ny - 1)) return 0.0;
   const int i = std::min(static_cast<int>(fx), nx - 2), j = std::min(static_cast<int>(fy), ny - 2);
   const double a = fx - i, b = fy - j;
@@ -1500,7 +1500,7 @@ double PoreGrid::value(double x, double y) const {
 
 Vec2d PoreGrid::gradient(double x, double y) const {
   if (empty()) return {0.0, 0.0};
-  const double fx = (x - x0) / spacing, fy = (y - y0) / spacing;
+  const double fx = (wrap(x) - x0) / spacing, fy = (y - y0) / spacing;
   if (!(fx >= 0.0 && fy >= 0.0 && fx <= nx - 1 && fy <= ny - 1)) return {0.0, 0.0};
   const int i = std::min(static_cast<int>(fx), nx - 2), j = std::min(static_cast<int>(fy), ny - 2);
   const double a = fx - i, b = fy - j;

@@ -437,7 +437,8 @@ SectionLattice fill_section(const SectionModel& model, const FillSpec& spec) {
   const double dy = lat.dy();
 
   // Soil: runs of sites per row and surface.
-  const auto [j_lo, j_hi] = lat.rows(bounds[1], bounds[3]);
+  const auto row_range = lat.rows(bounds[1], bounds[3]);
+  const std::int64_t j_lo = row_range.first, j_hi = row_range.second;  // named, so lambdas capture them
   std::vector<std::vector<Run>> rows(static_cast<std::size_t>(j_hi - j_lo + 1));
   for (std::size_t k = 0; k < model.surfaces.size(); ++k) {
     const ModelSurface& surf = model.surfaces[k];

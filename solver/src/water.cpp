@@ -44,6 +44,7 @@ std::optional<std::array<double, 3>> barycentric(const Vec2d& a, const Vec2d& b,
 struct GridShape {
   double x0 = 0.0, y0 = 0.0, spacing = 0.0;
   int nx = 0, ny = 0;
+  double period = 0.0;  ///< the domain's x extent when it is periodic
 };
 
 GridShape grid_shape(const Scene& scene) {
@@ -54,6 +55,7 @@ GridShape grid_shape(const Scene& scene) {
   g.y0 = d.y_min;
   g.nx = std::max(2, static_cast<int>(std::ceil((d.x_max - d.x_min) / g.spacing)) + 1);
   g.ny = std::max(2, static_cast<int>(std::ceil((d.y_max - d.y_min) / g.spacing)) + 1);
+  if (d.periodic_x) g.period = d.x_max - d.x_min;
   return g;
 }
 
@@ -87,6 +89,7 @@ PoreGrid grid_from_heads(const GridShape& g, double gamma_w, std::vector<double>
   out.spacing = g.spacing;
   out.nx = g.nx;
   out.ny = g.ny;
+  out.period = g.period;
   out.u.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const double y = g.y0 + static_cast<double>(k / g.nx) * g.spacing;
@@ -301,6 +304,7 @@ std::optional<SectionSeepage> resolve_water(Scene& scene) {
     out.spacing = g.spacing;
     out.nx = g.nx;
     out.ny = g.ny;
+    out.period = g.period;
     out.u.resize(static_cast<std::size_t>(g.nx) * g.ny);
     for (int j = 0; j < g.ny; ++j) {
       for (int i = 0; i < g.nx; ++i) {

@@ -73,6 +73,13 @@ TEST(PoreGrid, BilinearValueAndGradient) {
   EXPECT_NEAR(d[0], 10.0, 1e-12);
   EXPECT_NEAR(d[1], -100.0, 1e-12);
   EXPECT_EQ(g.value(2.0, 0.0), 0.0);
+  // Periodic in x (a laterally periodic domain of width 1): a position left of x0 reads
+  // its image inside, not 0 (a particle that crossed x_min kept its buoyancy).
+  g.period = 1.0;
+  EXPECT_NEAR(g.value(-0.2, 0.7), g.value(0.8, 0.7), 1e-12);
+  EXPECT_NEAR(g.value(1.3, 0.7), g.value(0.3, 0.7), 1e-12);
+  EXPECT_NEAR(g.gradient(-1e-9, 0.7)[1], -100.0, 1e-9);
+  EXPECT_NEAR(g.gradient(-1e-9, 0.7)[0], 10.0, 1e-9);
 }
 
 TEST(Water, PhreaticPressureIsHydrostaticWithOptionalCorrection) {

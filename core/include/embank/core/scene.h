@@ -5,6 +5,7 @@
 // typed result. Solver, geometry and apps read a Scene; only core parses TOML.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -279,17 +280,22 @@ struct GeostaticSpec {
 
 /// The pore pressure u [Pa] (compression positive) sampled on a regular grid that covers
 /// the domain; filled by water::resolve_water before the solver or the limit equilibrium
-/// reads it. Bilinear between the nodes, 0 outside the grid.
+/// reads it. Bilinear between the nodes, 0 outside the grid. In a laterally periodic domain
+/// x is taken modulo the period first: a particle that has crossed x_min (the solver keeps
+/// positions unwrapped) reads the pressure of its periodic image, not 0.
 struct PoreGrid {
   double x0 = 0.0, y0 = 0.0;  ///< the first node [m]
   double spacing = 0.0;       ///< [m]; 0: no grid (dry)
   int nx = 0, ny = 0;
+  double period = 0.0;        ///< [m] > 0: periodic in x with this period from x0
   std::vector<double> u;      ///< [Pa], row-major from (x0, y0): u[j * nx + i]
   bool empty() const { return spacing <= 0.0 || u.empty(); }
   /// u at (x, y), bilinear; 0 outside the grid.
   double value(double x, double y) const;
   /// grad u at (x, y), of the bilinear interpolant [Pa/m]; 0 outside the grid.
   Vec2d gradient(double x, double y) const;
+  /// x brought into [x0, x0 + period) when periodic, else x.
+  double wrap(double x) const { return period > 0.0 ? x - period * std::floor((x - x0) / period) : x; }
 };
 
 /// One stage of a run ([[stages]]). Without [[stages]] a scene runs the stages its
