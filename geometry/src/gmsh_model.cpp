@@ -1,8 +1,14 @@
 #include "embank/geometry/gmsh_model.h"
 
 #include <omp.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gmsh.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
 
 #include <algorithm>
 #include <cmath>
@@ -251,11 +257,61 @@ void add_outline_model(const SectionOutline& outline, const std::vector<NamedPoi
   }
 }
 
+namespace {
+
+/// gmsh 4.8 crashes (SIGSEGV) on some malformed files instead of reporting them, e.g. a .msh
+/// whose physical name has dimension 5 (found by tests/fuzz/fuzz_geometry.cpp). So the file
+/// is first opened, and its physical groups and entities listed, in a child process; a
+/// child that does not come back makes the file an input error, and this process never
+/// reads it. An error gmsh reports is left to the caller's own reading. Without fork()
+/// (none left) the file is read here as before.
+void open_in_child_first(const std::filesystem::path& file, const std::string& key) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) return;
+  if (pid == 0) {
+    // The child dies by the signal: no handler of this process (a sanitizer's, a fuzzer's)
+    // may report or record it.
+    for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
+    int code = 0;
+    try {
+      gmsh::clear();
+      gmsh::open(file.string());
+      gmsh::vectorpair groups, entities;
+      gmsh::model::getPhysicalGroups(groups);
+      for (const auto& [dim, tag] : groups) {
+        std::string name;
+        std::vector<int> tags;
+        gmsh::model::getPhysicalName(dim, tag, name);
+        gmsh::model::getEntitiesForPhysicalGroup(dim, tag, tags);
+      }
+      gmsh::model::getEntities(entities);
+    } catch (...) {
+      code = 3;  // reported by gmsh: the caller reads the file and gets its message
+    }
+    ::_exit(code);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return;
+  }
+  if (WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 3)) return;
+  const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
+                                              : "exit status " + std::to_string(WEXITSTATUS(status));
+  throw InputError(file.string(), 0, key,
+                   "gmsh crashed reading the file (" + how +
+                       "): it is malformed; expected a gmsh script (.geo) or a gmsh 4.1 mesh (.msh) that gmsh "
+                       "opens");
+}
+
+}  // namespace
+
 void open_model_file(const std::filesystem::path& file, const std::string& key) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
     throw InputError(file.string(), 0, key, "gmsh file not found: " + file.string());
   }
+  open_in_child_first(file, key);
   gmsh_call(file.string(), key, [&] {
     gmsh::clear();
     gmsh::open(file.string());

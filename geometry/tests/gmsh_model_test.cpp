@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -157,6 +158,28 @@ TEST(GmshModel, MissingAndBrokenFilesAreInputErrors) {
   const fs::path bad = tmp.write("bad.geo", "Point(1) = {0, 0, 0};\nLine(1) = {1, 2;\n");
   EXPECT_TRUE(input_error([&] { open_model_file(bad, "geometry.file"); }, bad.string(),
                           "geometry.file", "gmsh: "));
+}
+
+TEST(GmshModel, AFileThatCrashesGmshIsAnInputError) {
+  // A .msh whose physical name has dimension 5: gmsh 4.8's reader indexes past its
+  // per-dimension tables and dies (SIGSEGV). Found by fuzzing; the file is opened in a
+  // child first, so this process reports it instead of crashing.
+  const TempDir tmp;
+  const GmshSession session;
+  add_outline_model(section_outline(levee_spec()));
+  write_model(tmp.path() / "good.msh", 2.0);
+  std::ifstream in(tmp.path() / "good.msh");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("$PhysicalNames\n");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t first = text.find('\n', text.find('\n', at) + 1) + 1;  // the first name's line
+  ASSERT_EQ(text.compare(first, 2, "0 "), 0) << text.substr(first, 20);
+  text[first] = '5';
+  const fs::path bad = tmp.write("bad.msh", text);
+  EXPECT_TRUE(input_error([&] { open_model_file(bad, "geometry.file"); }, bad.string(), "geometry.file",
+                          "gmsh crashed reading the file"));
+  // The good file still opens in this process afterwards.
+  EXPECT_NO_THROW(open_model_file(tmp.path() / "good.msh", "geometry.file"));
 }
 
 TEST(GmshModel, CurvedBoundariesAreSampledFinely) {
