@@ -358,9 +358,7 @@ json analyse_results(const AnalyseOptions& opt) {
       ro.gravity_mps2 = std::hypot(sc.physics.gravity[0], sc.physics.gravity[1]);
       ro.scale = -static_cast<double>(dir);  // a mass sliding towards +x is driven by base ax < 0
       const double block = seismic::rigid_block_displacement(ax, dt, seismic::YieldAcceleration(y.ky), ro);
-      double pga = 0.0;  // in g as input_motion.pga_g
-      for (double v : ax) pga = std::max(pga, std::abs(v));
-      pga /= seismic::kStandardGravity;
+      const double pga = out["input_motion"].value("pga_g", 0.0);  // of the same base record
       // The sliding mass: the soil above the slip circle of the particle run's mechanism
       // that slides in ky's direction, else above the ky circle; its volume-weighted mean
       // displacement relative to the base along the chord from entry to exit.

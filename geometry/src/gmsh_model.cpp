@@ -260,7 +260,7 @@ void add_outline_model(const SectionOutline& outline, const std::vector<NamedPoi
 namespace {
 
 /// gmsh 4.8 crashes (SIGSEGV) on some malformed files instead of reporting them, e.g. a .msh
-/// whose physical name has dimension 5 (found by tests/fuzz/fuzz_geometry.cpp). So the file
+/// whose physical name has dimension 5 (tests/data/fuzz/geometry/physical_name_dim5.msh). So the file
 /// is first opened, and its physical groups and entities listed, in a child process; a
 /// child that does not come back makes the file an input error, and this process never
 /// reads it. An error gmsh reports is left to the caller's own reading. Without fork()

@@ -162,10 +162,10 @@ TEST(GmshModel, MissingAndBrokenFilesAreInputErrors) {
 
 TEST(GmshModel, AFileThatCrashesGmshIsAnInputError) {
   // A .msh whose physical name has dimension 5: gmsh 4.8's reader indexes past its
-  // per-dimension tables and dies (SIGSEGV). Found by fuzzing; the file is opened in a
-  // child first, so this process reports it instead of crashing.
+  // per-dimension tables and dies (SIGSEGV). The file is opened in a child first, so this
+  // process reports it instead of crashing.
   const TempDir tmp;
-  const GmshSession session;
+  const GmshSession gmsh_open;  // gmsh initialised for this test
   add_outline_model(section_outline(levee_spec()));
   write_model(tmp.path() / "good.msh", 2.0);
   std::ifstream in(tmp.path() / "good.msh");

@@ -13,17 +13,19 @@ using namespace embank::postproc;
 
 namespace {
 
-/// Hexagonal lattice sites of spacing l0 inside the 2:1 slope of Griffiths and Lane (crest
-/// x in [-6, 6] at y = 10, toe at (26, 0), base y = 0), with a row of wall particles below.
-ParticleState slope(double l0) {
+/// Hexagonal lattice sites of spacing l0 for x in [x_left, x_right]: soil where
+/// 0 < y < 10 and y <= 10 - max(0, surface_offset(x) - 6) / 2 (a 2:1 slope from a crest at
+/// y = 10), and a row of wall particles below y = 0.
+template <class Offset>
+ParticleState section_sites(double l0, double x_left, double x_right, Offset surface_offset) {
   ParticleState s;
   const double dy = std::sqrt(3.0) / 2.0 * l0;
   for (int j = -2; j * dy < 10.0; ++j) {
     const double y = (j + 0.5) * dy;
     for (int i = 0;; ++i) {
-      const double x = -6.0 + (i + 0.5 * (j & 1)) * l0;
-      if (x > 26.0) break;
-      const bool soil = y > 0.0 && y < 10.0 && y <= 10.0 - std::max(0.0, x - 6.0) / 2.0;
+      const double x = x_left + (i + 0.5 * (j & 1)) * l0;
+      if (x > x_right) break;
+      const bool soil = y > 0.0 && y < 10.0 && y <= 10.0 - std::max(0.0, surface_offset(x) - 6.0) / 2.0;
       const bool wall = y < 0.0;
       if (!soil && !wall) continue;
       s.x0.push_back({x, y});
@@ -35,24 +37,14 @@ ParticleState slope(double l0) {
   return s;
 }
 
+/// The 2:1 slope of Griffiths and Lane: crest x in [-6, 6] at y = 10, toe at (26, 0).
+ParticleState slope(double l0) {
+  return section_sites(l0, -6.0, 26.0, [](double x) { return x; });
+}
+
 /// The same slope on both sides: crest x in [-6, 6] at y = 10, toes at (-26, 0) and (26, 0).
 ParticleState levee(double l0) {
-  ParticleState s;
-  const double dy = std::sqrt(3.0) / 2.0 * l0;
-  for (int j = -2; j * dy < 10.0; ++j) {
-    const double y = (j + 0.5) * dy;
-    for (int i = 0;; ++i) {
-      const double x = -26.0 + (i + 0.5 * (j & 1)) * l0;
-      if (x > 26.0) break;
-      const bool soil = y > 0.0 && y < 10.0 && y <= 10.0 - std::max(0.0, std::abs(x) - 6.0) / 2.0;
-      const bool wall = y < 0.0;
-      if (!soil && !wall) continue;
-      s.x0.push_back({x, y});
-      s.kind.push_back(soil ? 0 : 1);
-      s.volume.push_back(dy * l0);
-    }
-  }
-  s.displacement.assign(s.x0.size(), {0.0, 0.0});
+  ParticleState s = section_sites(l0, -26.0, 26.0, [](double x) { return std::abs(x); });
   s.plastic_strain.assign(s.x0.size(), 0.0);
   return s;
 }

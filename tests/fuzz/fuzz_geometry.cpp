@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     out.write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
   }
   try {
-    const embank::geometry::GmshSession session;
+    const embank::geometry::GmshSession gmsh_open;  // gmsh initialised for this input
     embank::geometry::open_model_file(file, "geometry.file");
     double x0 = 0, y0 = 0, z0 = 0, x1 = 0, y1 = 0, z1 = 0;
     try {
