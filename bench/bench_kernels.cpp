@@ -55,8 +55,8 @@ void run(benchmark::State& state, double beta) {
 void BM_ElasticForces(benchmark::State& state) { run(state, 0.0); }
 void BM_ElasticForcesDamped(benchmark::State& state) { run(state, 1e-3); }
 
-// side x side sites: 100 -> 10k, 200 -> 40k, 400 -> 160k particles; 1 and 2 threads.
-BENCHMARK(BM_ElasticForces)->ArgsProduct({{100, 200, 400}, {1, 2}})->UseRealTime()->Unit(benchmark::kMillisecond);
+// side x side sites: 22 -> 484, 45 -> 2k, 100 -> 10k, 200 -> 40k, 400 -> 160k particles; 1 and 2 threads.
+BENCHMARK(BM_ElasticForces)->ArgsProduct({{22, 45, 100, 200, 400}, {1, 2}})->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ElasticForcesDamped)->ArgsProduct({{200}, {1, 2}})->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -2,6 +2,7 @@ add_library(embank_solver
   src/particles.cpp
   src/neighbors.cpp
   src/mps_elastic.cpp
+  src/bond_kernel_avx2.cpp
   src/motion.cpp
   src/drucker_prager.cpp
   src/material.cpp

@@ -18,10 +18,15 @@ foreach(case determinism resume resume_sigkill mpi criteria per_motion_scaling f
 endforeach()
 
 # The coarsest resolution of every case against its stored regression value
-# (tests/data/verify_quick.json; regenerate with embank verify --all --quick --update-regression).
+# (tests/data/verify_quick.json; regenerate with embank verify --all --quick --update-regression,
+# and with EMBANK_VECTORISE=0 for tests/data/verify_quick_portable.json).
 add_test(NAME verify.quick COMMAND $<TARGET_FILE:embank> verify --all --quick --no-cache)
 set_tests_properties(verify.quick PROPERTIES LABELS verify ENVIRONMENT
   "OMP_NUM_THREADS=1;EMBANK_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
+# The same with the portable bond passes (tests/data/verify_quick_portable.json).
+add_test(NAME verify.quick_portable COMMAND $<TARGET_FILE:embank> verify --all --quick --no-cache)
+set_tests_properties(verify.quick_portable PROPERTIES LABELS verify ENVIRONMENT
+  "OMP_NUM_THREADS=1;EMBANK_SOURCE_DIR=${CMAKE_SOURCE_DIR};EMBANK_VECTORISE=0" TIMEOUT 600)
 
 # The run and calibration reports in a real headless Chromium (tests/report/browser_check.py:
 # offline, no console errors, every image decodes, the tables there); skipped (77) without one.

@@ -14,13 +14,18 @@
 #include "embank/core/json_text.h"
 #include "embank/core/error.h"
 #include "embank/core/version.h"
+#include "embank/solver/mps_elastic.h"
 #include "verify.h"
 
 namespace embank::verify {
 namespace {
 
+/// The stored values of the bond passes this run uses: the vectorised and the portable
+/// passes differ by round-off, which the path-dependent cases (granular flow, failure)
+/// amplify beyond the regression tolerance.
 std::filesystem::path regression_file(const DriverOptions& opt) {
-  return opt.source_dir / "tests" / "data" / "verify_quick.json";
+  return opt.source_dir / "tests" / "data" /
+         (embank::solver::vectorised_bond_kernel() ? "verify_quick.json" : "verify_quick_portable.json");
 }
 
 std::string machine_line() {
@@ -229,9 +234,11 @@ int run_verify(const DriverOptions& opt) {
     // The provenance says which run wrote which values: a full run starts it afresh, a run
     // of some cases adds a clause naming them.
     const std::string rule =
-        "values are the coarsest resolution of each case. Tolerances: 1e-5 relative (1e-12 absolute for "
-        "round-off quantities below 1e-9), loose enough for compiler and libm differences, tight enough to "
-        "catch any change of the method.";
+        "values are the coarsest resolution of each case, for the bond passes the file is named after "
+        "(verify_quick.json: vectorised, verify_quick_portable.json: portable, EMBANK_VECTORISE=0). "
+        "Tolerances: 1e-5 relative (1e-12 absolute for round-off quantities below 1e-9), tight enough to "
+        "catch any change of the method; the path-dependent cases (granular flow, failure) move beyond "
+        "them with any change of round-off, another compiler's included.";
     if (opt.all || !out.contains("provenance") || !out["provenance"].is_string()) {
       out["provenance"] = std::string("embank verify --all --quick --update-regression, code ") + git_describe() + "; " + rule;
     } else {

@@ -27,7 +27,6 @@ double EnergyBook::gravity_work(const SolverState& s) const {
 
 void EnergyBook::step_start(SolverState& s, StepContext& c) {
   if (!c.record_energy) return;
-  strain_n_ = s.op->strain_energy(s.ps, s.materials->state_ptr());
   work_gravity_n_ = gravity_work(s);
   s.times.energy += c.lap();
 }
@@ -39,7 +38,8 @@ void EnergyBook::post_update(SolverState& s, StepContext& c) {
   // The step's increments are centred on t_n: half of each belongs before t_n.
   e_.time = c.t;
   e_.kinetic = c.kinetic;
-  e_.strain = strain_n_;
+  // The strain energy at t_n, from the force pass at x_n (MpsElasticOperator::compute).
+  e_.strain = deterministic_sum(s.forces.energy);
   e_.work_gravity = work_gravity_n_;
   e_.work_walls = 0.5 * (l.work_walls_prev + l.work_walls);
   e_.damping_loss = 0.5 * (l.damping_loss_prev + l.damping_loss);

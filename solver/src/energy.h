@@ -1,8 +1,9 @@
 #pragma once
 // Energy bookkeeping since the start of the stage (EnergyState, simulation.h). Joins
-// kStepStart (strain energy and work of gravity at t_n, before anything moves) and
-// kPostUpdate, last (the step's wall work into the ledger; on recording steps the
-// EnergyState at t_n: kinetic energy from the update, the ledger's sums centred on t_n,
+// kStepStart (the work of gravity at t_n, before anything moves) and kPostUpdate, last
+// (the step's wall work into the ledger; on recording steps the EnergyState at t_n: the
+// strain energy the force pass summed at x_n, kinetic energy from the update, the
+// ledger's sums centred on t_n,
 // the plastic dissipation after the return maps (before relaxation), and each component's own terms, add_energy).
 // Always registered.
 
@@ -35,7 +36,7 @@ class EnergyBook : public Component {
   std::vector<const Component*> terms_;
   std::vector<Vec2> x_stage_;  ///< positions at the stage start
   double initial_ = 0.0, plastic_at_stage_ = 0.0;
-  double strain_n_ = 0.0, work_gravity_n_ = 0.0;  ///< of the running step, at t_n
+  double work_gravity_n_ = 0.0;  ///< of the running step, at t_n
   EnergyState e_;
 };
 

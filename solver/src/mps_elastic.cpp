@@ -4,7 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <cstdlib>
+#include <cstring>
 #include <stdexcept>
+
+#include "bond_kernel.h"
 
 namespace embank::solver {
 namespace {
@@ -63,7 +67,170 @@ inline void shift_plastic_strain(double theta, const double* before, const doubl
   ep[2] += (c * c - s * s) * dxy + c * s * (dyy - dxx);
 }
 
+
+/// Minimum-image x difference for the kernel's arrays (PeriodicX::wrap).
+template <bool kPeriodic>
+inline double wrap_x(double dx, double period) {
+  if constexpr (kPeriodic) {
+    if (dx > 0.5 * period) return dx - period;
+    if (dx < -0.5 * period) return dx + period;
+  }
+  return dx;
+}
+
+/// The portable pass 1 over particles [begin, end): the sums of bond_kernel.h.
+template <bool kPeriodic, bool kDamped, bool kPlastic>
+void pass1_portable(const kernel::Args& a, std::int64_t begin, std::int64_t end) {
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double* si = a.state + 4 * i;
+    double th = 0.0, thd = 0.0, dev = 0.0;
+    double axx = 0.0, axy = 0.0, ayx = 0.0, ayy = 0.0;
+    for (std::int64_t q = a.offset[i]; q < a.offset[i + 1]; ++q) {
+      const std::int64_t j = a.j[q];
+      const double* sj = a.state + 4 * j;
+      const double rx = wrap_x<kPeriodic>(sj[0] - si[0], a.period), ry = sj[1] - si[1];
+      // cos and sin of theta_ij = theta_i/2 + theta_j/2 from the stored half angles.
+      const double c = si[2] * sj[2] - si[3] * sj[3];
+      const double s = si[3] * sj[2] + si[2] * sj[3];
+      const double rr0x = c * a.r0x[q] - s * a.r0y[q], rr0y = s * a.r0x[q] + c * a.r0y[q];
+      const double ux = rx - rr0x, uy = ry - rr0y;
+      const double inv = 1.0 / std::sqrt(rx * rx + ry * ry);
+      a.inv[q] = inv;
+      const double ex = rx * inv, ey = ry * inv;
+      const double ue = ux * ex + uy * ey;
+      th += a.a[q] * ue;
+      if (a.energy) dev += a.b[q] * (ux * ux + uy * uy + ue * ue);
+      if constexpr (kPlastic) {
+        axx += a.a[q] * ux * ex;
+        axy += a.a[q] * ux * ey;
+        ayx += a.a[q] * uy * ex;
+        ayy += a.a[q] * uy * ey;
+      }
+      if constexpr (kDamped) {
+        // d/dt u_ij = v_ij - omega_ij z x R r0_ij
+        const double* vi = a.rates + 4 * i;
+        const double* vj = a.rates + 4 * j;
+        const double wij = 0.5 * (vi[2] + vj[2]);
+        const double udx = vj[0] - vi[0] + wij * rr0y;
+        const double udy = vj[1] - vi[1] - wij * rr0x;
+        thd += a.a[q] * (udx * ex + udy * ey);
+      }
+    }
+    double* out = a.sums1 + kernel::kSums1 * i;
+    out[0] = th;
+    out[1] = thd;
+    out[2] = axx;
+    out[3] = axy;
+    out[4] = ayx;
+    out[5] = ayy;
+    out[6] = dev;
+  }
+}
+
+/// The portable pass 2 over particles [begin, end).
+template <bool kPeriodic, bool kDamped, bool kPlastic>
+void pass2_portable(const kernel::Args& a, std::int64_t begin, std::int64_t end) {
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double* si = a.state + 4 * i;
+    const double* sci = a.scalars + 4 * i;
+    double fx = 0.0, fy = 0.0, tq = 0.0;
+    double gx = 0.0, gy = 0.0, tg = 0.0, core = 0.0;
+    const double pi = sci[0], pdi = sci[1], shi = sci[2];
+    double pxx = 0.0, pxy = 0.0, pyx = 0.0, pyy = 0.0;
+    if constexpr (kPlastic) {
+      const double* m = a.divergence + 4 * i;
+      pxx = a.plastic_dn * m[0];
+      pxy = a.plastic_dn * m[1];
+      pyx = a.plastic_dn * m[2];
+      pyy = a.plastic_dn * m[3];
+    }
+    for (std::int64_t q = a.offset[i]; q < a.offset[i + 1]; ++q) {
+      const std::int64_t j = a.j[q];
+      const double* sj = a.state + 4 * j;
+      const double* scj = a.scalars + 4 * j;
+      const double rx = wrap_x<kPeriodic>(sj[0] - si[0], a.period), ry = sj[1] - si[1];
+      const double c = si[2] * sj[2] - si[3] * sj[3];
+      const double s = si[3] * sj[2] + si[2] * sj[3];
+      const double rr0x = c * a.r0x[q] - s * a.r0y[q], rr0y = s * a.r0x[q] + c * a.r0y[q];
+      const double ux = rx - rr0x, uy = ry - rr0y;
+      const double inv = a.inv[q];
+      const double ex = rx * inv, ey = ry * inv;
+      const double aq = a.a[q], bq = a.b[q];
+      // The forces and torques are the exact gradients of strain_energy() (at any
+      // strain, not only to first order), so energy and angular momentum are conserved
+      // by the operator itself. With ue = e.u: d(ue)/dr = g = e + (u - e ue)/|r|,
+      // d(ue)/dtheta_i = -1/2 (e x u), and the pair's torque on i is 1/2 Rr0 x dW/du.
+      const double ue = ux * ex + uy * ey;
+      const double gxv = ex + (ux - ex * ue) * inv, gyv = ey + (uy - ey * ue) * inv;
+      const double cru = rx * uy - ry * ux;  // r x u
+      const double exu = cru * inv;          // e x u
+      if constexpr (kPlastic) {
+        // Plastic stress divergence: minus the gradient of V u.S e with
+        // S = d/n0 (M_i + M_j) (not symmetric): -a [S e + (I - e e) S^T u / |r|].
+        const double dn = a.plastic_dn;
+        const double* mj = a.divergence + 4 * j;
+        const double txx = pxx + dn * mj[0], txy = pxy + dn * mj[1], tyx = pyx + dn * mj[2],
+                     tyy = pyy + dn * mj[3];
+        const double sex = txx * ex + txy * ey, sey = tyx * ex + tyy * ey;
+        const double sux = txx * ux + tyx * uy, suy = txy * ux + tyy * uy;
+        const double esu = ex * sux + ey * suy;
+        fx -= aq * (sex + (sux - ex * esu) * inv);
+        fy -= aq * (sey + (suy - ey * esu) * inv);
+        tq -= aq * (rr0x * sey - rr0y * sex);
+      }
+      // Volumetric part (5): a (P_i + P_j) g, its moment (P_i + P_j) a (e x u); deviatoric
+      // part (6): b (u + ue g), its moment Rr0 x (u + e ue) = r x u + ue (e x u).
+      const double fv = aq * (pi + scj[0]);
+      double bb = bq;
+      if constexpr (kPlastic) bb *= 0.5 * (shi + scj[2]);
+      const double cg = fv + bb * ue;  // common factor of g and of e x u
+      fx += cg * gxv + bb * ux;
+      fy += cg * gyv + bb * uy;
+      tq += cg * exu + bb * cru;
+      if constexpr (kPlastic) {
+        if (a.core_distance * inv > 1.0 && (aq != 0.0 || bq != 0.0)) {
+          // Repulsive core: F_i = -k_core (d_core - |r|) e / V_i (V_i is applied after).
+          const double kc = 2.0 * sci[3] * scj[3] / (sci[3] + scj[3]);
+          const double gap = a.core_distance - 1.0 / inv;
+          const double push = kc * gap / a.volume[i];
+          fx -= push * ex;
+          fy -= push * ey;
+          if (a.energy) core += 0.25 * kc * gap * gap;
+        }
+      }
+      if constexpr (kDamped) {
+        const double* vi = a.rates + 4 * i;
+        const double* vj = a.rates + 4 * j;
+        const double wij = 0.5 * (vi[2] + vj[2]);
+        const double udx = a.beta * (vj[0] - vi[0] + wij * rr0y);
+        const double udy = a.beta * (vj[1] - vi[1] - wij * rr0x);
+        const double gv = aq * (pdi + scj[1]);
+        const double ude = udx * ex + udy * ey;
+        const double hx = bq * (udx + ex * ude);
+        const double hy = bq * (udy + ey * ude);
+        gx += gv * ex + hx;
+        gy += gv * ey + hy;
+        tg += rx * hy - ry * hx;
+      }
+    }
+    double* out = a.sums2 + kernel::kSums2 * i;
+    out[0] = fx;
+    out[1] = fy;
+    out[2] = tq;
+    out[3] = gx;
+    out[4] = gy;
+    out[5] = tg;
+    out[6] = core;
+  }
+}
+
 }  // namespace
+
+bool vectorised_bond_kernel() {
+  const char* env = std::getenv("EMBANK_VECTORISE");
+  if (env != nullptr && std::strcmp(env, "0") == 0) return false;
+  return kernel::vectorised_available();
+}
 
 double deterministic_sum(const std::vector<double>& values) {
   constexpr std::size_t kBlock = 4096;
@@ -160,6 +327,8 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
     }
   }
   build_mirror();
+  sync_kernel_bonds();
+  vectorised_ = vectorised_bond_kernel();
   cut_count_.assign(n, 0);
   correction_.assign(3 * n, 0.0);
   for (std::size_t i = 0; i < n; ++i) correction_[3 * i] = correction_[3 * i + 1] = 1.0;
@@ -188,6 +357,8 @@ std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
       Bond& m = bonds_[static_cast<std::size_t>(mirror_[static_cast<std::size_t>(q)])];
       b.a = b.b = m.a = m.b = 0.0;
       b.broken = m.broken = 1;
+      sync_kernel_bond(static_cast<std::size_t>(q));
+      sync_kernel_bond(static_cast<std::size_t>(mirror_[static_cast<std::size_t>(q)]));
       ++cut_count_[i];
       ++cut_count_[j];
       ++cut;
@@ -209,7 +380,7 @@ std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
 }
 
 void MpsElasticOperator::compute(const ParticleSet& ps, double beta, ForceField& out,
-                                 const PlasticityHook* plastic, const DampedField* rates) const {
+                                 const PlasticityHook* plastic, const DampedField* rates, bool energy) const {
   const bool damped = beta > 0.0;
   const bool plast = plastic != nullptr;
   if (reduced_network_ && !plast)
@@ -217,22 +388,23 @@ void MpsElasticOperator::compute(const ParticleSet& ps, double beta, ForceField&
   // One instantiation per feature set, so a scene pays only for what it uses.
   if (periodic_.enabled) {
     if (damped) {
-      plast ? compute_impl<true, true, true>(ps, beta, out, plastic, rates) : compute_impl<true, true, false>(ps, beta, out, plastic, rates);
+      plast ? compute_impl<true, true, true>(ps, beta, out, plastic, rates, energy) : compute_impl<true, true, false>(ps, beta, out, plastic, rates, energy);
     } else {
-      plast ? compute_impl<true, false, true>(ps, beta, out, plastic, rates) : compute_impl<true, false, false>(ps, beta, out, plastic, rates);
+      plast ? compute_impl<true, false, true>(ps, beta, out, plastic, rates, energy) : compute_impl<true, false, false>(ps, beta, out, plastic, rates, energy);
     }
   } else {
     if (damped) {
-      plast ? compute_impl<false, true, true>(ps, beta, out, plastic, rates) : compute_impl<false, true, false>(ps, beta, out, plastic, rates);
+      plast ? compute_impl<false, true, true>(ps, beta, out, plastic, rates, energy) : compute_impl<false, true, false>(ps, beta, out, plastic, rates, energy);
     } else {
-      plast ? compute_impl<false, false, true>(ps, beta, out, plastic, rates) : compute_impl<false, false, false>(ps, beta, out, plastic, rates);
+      plast ? compute_impl<false, false, true>(ps, beta, out, plastic, rates, energy) : compute_impl<false, false, false>(ps, beta, out, plastic, rates, energy);
     }
   }
 }
 
 template <bool kPeriodic, bool kDamped, bool kPlastic>
 void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceField& out,
-                                      const PlasticityHook* plastic, const DampedField* rates) const {
+                                      const PlasticityHook* plastic, const DampedField* rates,
+                                      bool energy) const {
   const auto n = static_cast<std::int64_t>(ps.size());
   out.force.resize(ps.size());
   out.torque.resize(ps.size());
@@ -253,70 +425,121 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
     if (out.plastic_stress.size() != 3 * ps.size()) out.plastic_stress.assign(3 * ps.size(), 0.0);
     out.divergence_stress.resize(4 * ps.size());
   }
-  const Vec2* x = ps.x.data();
+  const std::size_t n4 = 4 * ps.size();
+  k_state_.resize(n4);
+  k_scalars_.resize(n4);
+  if constexpr (kDamped) k_rates_.resize(n4);
+  k_sums1_.resize(kernel::kSums1 * ps.size());
+  k_sums2_.resize(kernel::kSums2 * ps.size());
+  k_inv_.resize(bonds_.size() + kernel::kPad, 1.0);
   // The field the damping terms act on: the rates, or a Maxwell element's stretch.
   const Vec2* v = rates != nullptr ? rates->v : ps.v.data();
   const double* om = rates != nullptr ? rates->omega : ps.omega.data();
-  const Bond* bonds = bonds_.data();
-  const std::int64_t* off = offset_.data();
+  kernel::Args args;
+  args.offset = offset_.data();
+  args.r0x = k_r0x_.data();
+  args.r0y = k_r0y_.data();
+  args.a = k_a_.data();
+  args.b = k_b_.data();
+  args.j = k_j_.data();
+  args.inv = k_inv_.data();
+  args.state = k_state_.data();
+  args.rates = kDamped ? k_rates_.data() : nullptr;
+  args.scalars = k_scalars_.data();
+  args.divergence = kPlastic ? out.divergence_stress.data() : nullptr;
+  args.volume = ps.volume.data();
+  args.period = periodic_.length;
+  args.beta = beta;
+  args.core_distance = core_distance_;
+  args.plastic_dn = plastic_dn_;
+  args.sums1 = k_sums1_.data();
+  args.sums2 = k_sums2_.data();
+  args.energy = energy;
+  if (energy)
+    out.energy.resize(ps.size());
+  else
+    out.energy.clear();
+  const bool simd = vectorised_;
+  // The bond passes run over blocks of particles (the vectorised variant is called per
+  // block); each particle's sums come from its own bonds, whatever the blocks.
+  constexpr std::int64_t kBlock = 64;
+  const std::int64_t nblock = (n + kBlock - 1) / kBlock;
   double* hc = half_cos_.data();
   double* hs = half_sin_.data();
 
-#pragma omp parallel if (n >= kParallelMin)
+#pragma omp parallel if (n >= kParallelMinBonds)
   {
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < n; ++i) {
       hc[i] = std::cos(0.5 * ps.theta[i]);
       hs[i] = std::sin(0.5 * ps.theta[i]);
+      double* st = &k_state_[4 * static_cast<std::size_t>(i)];
+      st[0] = ps.x[i].x();
+      st[1] = ps.x[i].y();
+      st[2] = hc[i];
+      st[3] = hs[i];
+      if constexpr (kDamped) {
+        double* rt = &k_rates_[4 * static_cast<std::size_t>(i)];
+        rt[0] = v[i].x();
+        rt[1] = v[i].y();
+        rt[2] = om[i];
+        rt[3] = 0.0;
+      }
     }
 
     // Pass 1: smoothed volumetric strain (4), and its rate when damped.
 #pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < n; ++i) {
-      double th = 0.0, thd = 0.0;
-      double axx = 0.0, axy = 0.0, ayx = 0.0, ayy = 0.0;
-      for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
-        const Bond& b = bonds[q];
-        const std::int32_t j = b.j;
-        const PairKinematics k =
-            pair_kinematics<kPeriodic>(x[i], x[j], hc[i], hs[i], hc[j], hs[j], b, periodic_);
-        th += b.a * (k.ux * k.ex + k.uy * k.ey);
+    for (std::int64_t blk = 0; blk < nblock; ++blk) {
+      const std::int64_t i0 = blk * kBlock, i1 = std::min(n, i0 + kBlock);
+      if (simd)
+        kernel::pass1_avx2(args, kPeriodic, kDamped, kPlastic, i0, i1);
+      else
+        pass1_portable<kPeriodic, kDamped, kPlastic>(args, i0, i1);
+      for (std::int64_t i = i0; i < i1; ++i) {
+        const double* sum = &k_sums1_[kernel::kSums1 * static_cast<std::size_t>(i)];
+        const double th = sum[0], thd = sum[1];
+        const double dn = d_over_n0_[i];
+        out.vol_strain[i] = dn * th;
+        out.pressure[i] = dn * lambda_vol_[i] * dn * th;
+        if constexpr (kPlastic) out.pressure[i] *= network_[i];
+        if constexpr (kDamped) out.pressure_damp[i] = beta * dn * lambda_vol_[i] * dn * thd;
+        double* sc = &k_scalars_[4 * static_cast<std::size_t>(i)];
+        sc[0] = out.pressure[i];
+        sc[1] = kDamped ? out.pressure_damp[i] : 0.0;
+        sc[2] = network_[i];
+        sc[3] = core_k_[i];
         if constexpr (kPlastic) {
-          axx += b.a * k.ux * k.ex;
-          axy += b.a * k.ux * k.ey;
-          ayx += b.a * k.uy * k.ex;
-          ayy += b.a * k.uy * k.ey;
+          // The plastic branch normalises with the interior n0 (plastic_dn_): its particle
+          // strain and its stress divergence are each other's transpose, and a strain
+          // amplified at a surface (d/n0_i > d/n0) makes the plastic tangent exceed the bond
+          // network's stiffness there, a negative stiffness (measured: a Drucker-Prager block
+          // under gravity blew up at a side particle next to the base; docs/formulation.md).
+          // eps_i = d/n0 sym(A_i) (the network's affine share) and the corrected strain
+          // eps~_i = d/n0 sym(A_i K_i) of the particle stress, A_i = sum_j a u_ij (x) e_ij.
+          const double axx = sum[2], axy = sum[3], ayx = sum[4], ayy = sum[5];
+          double* en = &out.network_strain[3 * i];
+          double* et = &out.strain[3 * i];
+          en[0] = plastic_dn_ * axx;
+          en[1] = plastic_dn_ * ayy;
+          en[2] = plastic_dn_ * 0.5 * (axy + ayx);
+          const double* kc = &correction_[3 * i];
+          et[0] = plastic_dn_ * (axx * kc[0] + axy * kc[2]);
+          et[1] = plastic_dn_ * (ayx * kc[2] + ayy * kc[1]);
+          et[2] = plastic_dn_ * 0.5 * (axx * kc[2] + axy * kc[1] + ayx * kc[0] + ayy * kc[2]);
         }
-        if constexpr (kDamped) {
-          // d/dt u_ij = v_ij - omega_ij z x R r0_ij
-          const double wij = 0.5 * (om[i] + om[j]);
-          const double udx = v[j].x() - v[i].x() + wij * k.rr0y;
-          const double udy = v[j].y() - v[i].y() - wij * k.rr0x;
-          thd += b.a * (udx * k.ex + udy * k.ey);
+        if (energy) {
+          // strain_energy's share of i at this state (the plastic strain before the
+          // material update below); pass 2 adds the bonded-pair core.
+          const double thn = dn * th;
+          const double u_net = ps.volume[i] * (0.5 * lambda_vol_[i] * thn * thn + 0.25 * sum[6]);
+          double e = u_net;
+          if constexpr (kPlastic) {
+            if (!plastic->state->plastic_strain.empty())
+              e = plastic_energy(ps, static_cast<std::size_t>(i), *plastic->state, u_net, &out.strain[3 * i],
+                                 &out.network_strain[3 * i]);
+          }
+          out.energy[i] = e;
         }
-      }
-      const double dn = d_over_n0_[i];
-      out.vol_strain[i] = dn * th;
-      out.pressure[i] = dn * lambda_vol_[i] * dn * th;
-      if constexpr (kPlastic) out.pressure[i] *= network_[i];
-      if constexpr (kDamped) out.pressure_damp[i] = beta * dn * lambda_vol_[i] * dn * thd;
-      if constexpr (kPlastic) {
-        // The plastic branch normalises with the interior n0 (plastic_dn_): its particle
-        // strain and its stress divergence are each other's transpose, and a strain
-        // amplified at a surface (d/n0_i > d/n0) makes the plastic tangent exceed the bond
-        // network's stiffness there, a negative stiffness (measured: a Drucker-Prager block
-        // under gravity blew up at a side particle next to the base; docs/formulation.md).
-        // eps_i = d/n0 sym(A_i) (the network's affine share) and the corrected strain
-        // eps~_i = d/n0 sym(A_i K_i) of the particle stress, A_i = sum_j a u_ij (x) e_ij.
-        double* en = &out.network_strain[3 * i];
-        double* et = &out.strain[3 * i];
-        en[0] = plastic_dn_ * axx;
-        en[1] = plastic_dn_ * ayy;
-        en[2] = plastic_dn_ * 0.5 * (axy + ayx);
-        const double* kc = &correction_[3 * i];
-        et[0] = plastic_dn_ * (axx * kc[0] + axy * kc[2]);
-        et[1] = plastic_dn_ * (ayx * kc[2] + ayy * kc[1]);
-        et[2] = plastic_dn_ * 0.5 * (axx * kc[2] + axy * kc[1] + ayx * kc[0] + ayy * kc[2]);
       }
     }
 
@@ -371,93 +594,47 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
 
     // Pass 2: forces (5)(6) and the spin torque (9)-(12).
 #pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < n; ++i) {
-      double fx = 0.0, fy = 0.0, tq = 0.0;
-      double gx = 0.0, gy = 0.0, tg = 0.0;
-      const double pi = out.pressure[i];
-      double pdi = 0.0;
-      if constexpr (kDamped) pdi = out.pressure_damp[i];
-      double pxx = 0.0, pxy = 0.0, pyx = 0.0, pyy = 0.0, si = 1.0;
-      if constexpr (kPlastic) {
-        pxx = plastic_dn_ * out.divergence_stress[4 * i];
-        pxy = plastic_dn_ * out.divergence_stress[4 * i + 1];
-        pyx = plastic_dn_ * out.divergence_stress[4 * i + 2];
-        pyy = plastic_dn_ * out.divergence_stress[4 * i + 3];
-        si = network_[i];
-      }
-      for (std::int64_t q = off[i]; q < off[i + 1]; ++q) {
-        const Bond& b = bonds[q];
-        const std::int32_t j = b.j;
-        const PairKinematics k =
-            pair_kinematics<kPeriodic>(x[i], x[j], hc[i], hs[i], hc[j], hs[j], b, periodic_);
-        // The forces and torques are the exact gradients of strain_energy() (at any
-        // strain, not only to first order), so energy and angular momentum are conserved
-        // by the operator itself. With ue = e.u: d(ue)/dr = g = e + (u - e ue)/|r|,
-        // d(ue)/dtheta_i = -1/2 (e x u), and the pair's torque on i is 1/2 Rr0 x dW/du.
-        const double ue = k.ux * k.ex + k.uy * k.ey;
-        const double gxv = k.ex + (k.ux - k.ex * ue) * k.inv, gyv = k.ey + (k.uy - k.ey * ue) * k.inv;
-        const double cru = k.rx * k.uy - k.ry * k.ux;  // r x u
-        const double exu = cru * k.inv;               // e x u
+    for (std::int64_t blk = 0; blk < nblock; ++blk) {
+      const std::int64_t i0 = blk * kBlock, i1 = std::min(n, i0 + kBlock);
+      if (simd)
+        kernel::pass2_avx2(args, kPeriodic, kDamped, kPlastic, i0, i1);
+      else
+        pass2_portable<kPeriodic, kDamped, kPlastic>(args, i0, i1);
+      for (std::int64_t i = i0; i < i1; ++i) {
+        const double* sum = &k_sums2_[kernel::kSums2 * static_cast<std::size_t>(i)];
+        const double vol = ps.volume[i];
+        out.force[i] = Vec2(vol * sum[0], vol * sum[1]);
+        out.torque[i] = 0.5 * vol * sum[2];
         if constexpr (kPlastic) {
-          // Plastic stress divergence: minus the gradient of V u.S e with
-          // S = d/n0 (M_i + M_j) (not symmetric): -a [S e + (I - e e) S^T u / |r|].
-          const double dn = plastic_dn_;
-          const double* sj = &out.divergence_stress[4 * static_cast<std::size_t>(j)];
-          const double txx = pxx + dn * sj[0], txy = pxy + dn * sj[1], tyx = pyx + dn * sj[2],
-                       tyy = pyy + dn * sj[3];
-          const double sex = txx * k.ex + txy * k.ey, sey = tyx * k.ex + tyy * k.ey;
-          const double sux = txx * k.ux + tyx * k.uy, suy = txy * k.ux + tyy * k.uy;
-          const double esu = k.ex * sux + k.ey * suy;
-          fx -= b.a * (sex + (sux - k.ex * esu) * k.inv);
-          fy -= b.a * (sey + (suy - k.ey * esu) * k.inv);
-          tq -= b.a * (k.rr0x * sey - k.rr0y * sex);
-        }
-        // Volumetric part (5): a (P_i + P_j) g, its moment (P_i + P_j) a (e x u); deviatoric
-        // part (6): b (u + ue g), its moment Rr0 x (u + e ue) = r x u + ue (e x u).
-        const double fv = b.a * (pi + out.pressure[j]);
-        double bb = b.b;
-        if constexpr (kPlastic) bb *= 0.5 * (si + network_[static_cast<std::size_t>(j)]);
-        const double cg = fv + bb * ue;  // common factor of g and of e x u
-        fx += cg * gxv + bb * k.ux;
-        fy += cg * gyv + bb * k.uy;
-        tq += cg * exu + bb * cru;
-        if constexpr (kPlastic) {
-          if (core_distance_ * k.inv > 1.0 && (b.a != 0.0 || b.b != 0.0)) {
-            // Repulsive core: F_i = -k_core (d_core - |r|) e / V_i (V_i is applied below).
-            const double kc = 2.0 * core_k_[i] * core_k_[static_cast<std::size_t>(j)] /
-                              (core_k_[i] + core_k_[static_cast<std::size_t>(j)]);
-            const double push = kc * (core_distance_ - 1.0 / k.inv) / ps.volume[i];
-            fx -= push * k.ex;
-            fy -= push * k.ey;
-          }
+          // The plastic stress turns with the particle (it is kept in the particle's frame):
+          // -d/dtheta_i of -V eps_i : R sig R^T is V eps_i : (W sig - sig W), W = [0 -1; 1 0].
+          out.torque[i] += vol * rotation_rate(&out.strain[3 * i], &out.plastic_stress[3 * i]);
         }
         if constexpr (kDamped) {
-          const double wij = 0.5 * (om[i] + om[j]);
-          const double udx = beta * (v[j].x() - v[i].x() + wij * k.rr0y);
-          const double udy = beta * (v[j].y() - v[i].y() - wij * k.rr0x);
-          const double gv = b.a * (pdi + out.pressure_damp[j]);
-          const double ude = udx * k.ex + udy * k.ey;
-          const double hx = b.b * (udx + k.ex * ude);
-          const double hy = b.b * (udy + k.ey * ude);
-          gx += gv * k.ex + hx;
-          gy += gv * k.ey + hy;
-          tg += k.rx * hy - k.ry * hx;
+          out.force_damp[i] = Vec2(vol * sum[3], vol * sum[4]);
+          out.torque_damp[i] = 0.5 * vol * sum[5];
         }
-      }
-      const double vol = ps.volume[i];
-      out.force[i] = Vec2(vol * fx, vol * fy);
-      out.torque[i] = 0.5 * vol * tq;
-      if constexpr (kPlastic) {
-        // The plastic stress turns with the particle (it is kept in the particle's frame):
-        // -d/dtheta_i of -V eps_i : R sig R^T is V eps_i : (W sig - sig W), W = [0 -1; 1 0].
-        out.torque[i] += vol * rotation_rate(&out.strain[3 * i], &out.plastic_stress[3 * i]);
-      }
-      if constexpr (kDamped) {
-        out.force_damp[i] = Vec2(vol * gx, vol * gy);
-        out.torque_damp[i] = 0.5 * vol * tg;
+        if constexpr (kPlastic) {
+          if (energy && !plastic->state->plastic_strain.empty()) out.energy[i] += sum[6];
+        }
       }
     }
   }
+}
+
+bool MpsElasticOperator::set_vectorised(bool on) {
+  vectorised_ = on && kernel::vectorised_available();
+  return vectorised_;
+}
+
+void MpsElasticOperator::sync_kernel_bonds() {
+  const std::size_t nb = bonds_.size() + kernel::kPad;
+  k_r0x_.assign(nb, 0.0);
+  k_r0y_.assign(nb, 0.0);
+  k_a_.assign(nb, 0.0);
+  k_b_.assign(nb, 0.0);
+  k_j_.assign(nb, 0);
+  for (std::size_t q = 0; q < bonds_.size(); ++q) sync_kernel_bond(q);
 }
 
 void MpsElasticOperator::update_half_angles(const ParticleSet& ps) const {
@@ -474,7 +651,7 @@ void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<doub
   const auto n = static_cast<std::int64_t>(ps.size());
   strain.assign(3 * ps.size(), 0.0);
   update_half_angles(ps);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinBonds)
   for (std::int64_t i = 0; i < n; ++i) {
     if (plastic_normalisation) {
       // The corrected strain of the plastic branch, d/n0 sym(A_i K_i).
@@ -542,7 +719,7 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
   e.resize(ps.size());
   update_half_angles(ps);
   const PlasticState* st = plastic != nullptr && !plastic->plastic_strain.empty() ? plastic : nullptr;
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) if (n >= kParallelMinBonds)
   for (std::int64_t i = 0; i < n; ++i) e[static_cast<std::size_t>(i)] = energy_of(ps, static_cast<std::size_t>(i), st, nullptr);
 }
 
@@ -583,8 +760,13 @@ double MpsElasticOperator::energy_of(const ParticleSet& ps, std::size_t i, const
   const double u_net = ps.volume[i] * (0.5 * lambda_vol_[i] * th * th + 0.25 * dev);
   if (plastic == nullptr) return u_net;
   const double en[3] = {dn * axx, dn * ayy, dn * 0.5 * (axy + ayx)};
+  return plastic_energy(ps, i, *plastic, u_net, et, en) + core;
+}
+
+double MpsElasticOperator::plastic_energy(const ParticleSet& ps, std::size_t i, const PlasticState& plastic,
+                                          double u_net, const double* et, const double* en) const {
   double p[4];
-  current_plastic_strain(*plastic, i, ps.theta[i], p);
+  current_plastic_strain(plastic, i, ps.theta[i], p);
   const double la = lambda_[i], m2 = 2.0 * mu_[i];
   const auto c_dot = [&](const double* a, const double* b) {  // a : C b, in-plane strains
     return la * (a[0] + a[1]) * (b[0] + b[1]) + m2 * (a[0] * b[0] + a[1] * b[1] + 2 * a[2] * b[2]);
@@ -594,7 +776,7 @@ double MpsElasticOperator::energy_of(const ParticleSet& ps, std::size_t i, const
   const double eps_sig = et[0] * sxx + et[1] * syy + 2 * et[2] * sxy;
   const double p_sig = p[0] * sxx + p[1] * syy + 2 * p[2] * sxy + p[3] * szz;
   const double s = network_[i];
-  return s * u_net + ps.volume[i] * (0.5 * c_dot(et, et) - 0.5 * s * c_dot(en, en) - eps_sig + 0.5 * p_sig) + core;
+  return s * u_net + ps.volume[i] * (0.5 * c_dot(et, et) - 0.5 * s * c_dot(en, en) - eps_sig + 0.5 * p_sig);
 }
 
 namespace {
@@ -688,6 +870,7 @@ MpsElasticOperator::Relaxation MpsElasticOperator::relax_flowing_bonds(const Par
           const double w = mps_weight(len, re_);
           if (w == 0.0) {
             b.a = b.b = 0.0;
+            sync_kernel_bond(static_cast<std::size_t>(q));
             ++nc;
             if (j > i) ++cut[kk];
             continue;
@@ -697,6 +880,7 @@ MpsElasticOperator::Relaxation MpsElasticOperator::relax_flowing_bonds(const Par
         } else {
           all_full = false;
         }
+        if (f > 0.0) sync_kernel_bond(static_cast<std::size_t>(q));
         bxx += b.a * k.rx * k.rx * k.inv;
         byy += b.a * k.ry * k.ry * k.inv;
         bxy += b.a * k.rx * k.ry * k.inv;
@@ -794,6 +978,7 @@ std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const Plas
   offset_ = std::move(offset);
   bonds_ = std::move(bonds);
   build_mirror();
+  sync_kernel_bonds();
   return added / 2;
 }
 

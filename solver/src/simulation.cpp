@@ -89,7 +89,7 @@ void Simulation::step(bool geostatic, bool record_energy) {
   // Forces at x_n, theta_n: bonds, material return maps, stiffness damping on the rates
   // at n - 1/2 (or on the Maxwell stretch at n).
   const double material_before = s.op->material_seconds();
-  s.op->compute(s.ps, c.stiffness_damping, s.forces, s.materials->hook(), c.damped_rates);
+  s.op->compute(s.ps, c.stiffness_damping, s.forces, s.materials->hook(), c.damped_rates, record_energy);
   const double material = s.op->material_seconds() - material_before;
   s.times.plasticity += material;
   s.times.bonds += c.lap() - material;

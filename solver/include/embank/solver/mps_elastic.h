@@ -35,6 +35,9 @@ namespace embank::solver {
 /// Below this many particles the loops run on one thread: the fork/join of a parallel
 /// region costs more than the work. Results do not depend on it (gather, fixed-order sums).
 constexpr std::int64_t kParallelMin = 2048;
+/// The same for loops over the bonds of each particle (about 60 bond evaluations per
+/// particle): they pay for a parallel region from a few hundred particles.
+constexpr std::int64_t kParallelMinBonds = 256;
 
 /// w(r) = re/r - 1 for 0 < r < re, else 0 (formulation (7)).
 inline double mps_weight(double r, double re) { return (r > 0.0 && r < re) ? re / r - 1.0 : 0.0; }
@@ -102,6 +105,7 @@ struct ForceField {
   std::vector<double> network_strain;  ///< uncorrected particle strain eps_i, 3 per particle (with plasticity)
   std::vector<double> plastic_stress;  ///< C : eps^p, 3 per particle, current frame (with plasticity)
   std::vector<double> divergence_stress;  ///< M_i, 4 per particle (xx, xy, yx, yy), current frame (with plasticity)
+  std::vector<double> energy;  ///< each particle's share of strain_energy [J/m] (when asked, else empty)
 };
 
 /// A per-particle field in place of (v, omega) for the damping terms.
@@ -125,9 +129,11 @@ class MpsElasticOperator {
   /// plasticity hook the material models update their state once (call once per step).
   /// `rates` replaces (v, omega) as the field the damping terms act on (a Maxwell
   /// element's spring stretch, docs/formulation.md "Damping"); beta then is its stiffness
-  /// factor [-].
+  /// factor [-]. With `energy`, out.energy gets each particle's share of strain_energy at
+  /// this state (the plastic strain before this call's update), from the same bond passes.
   void compute(const ParticleSet& ps, double beta, ForceField& out,
-               const PlasticityHook* plastic = nullptr, const DampedField* rates = nullptr) const;
+               const PlasticityHook* plastic = nullptr, const DampedField* rates = nullptr,
+               bool energy = false) const;
 
   /// Particle strain eps_i = d/n0_i sum_j w_ij eps_ij (3 per particle: xx, yy, xy) and the
   /// stress D : eps_i (4 per particle: xx, yy, xy, zz), plane strain, tension positive.
@@ -195,6 +201,12 @@ class MpsElasticOperator {
   /// The n0_i each particle is normalised with.
   const std::vector<double>& particle_n0() const { return n0_i_; }
   double re() const { return re_; }
+  /// Whether compute() runs the vectorised bond passes (AVX2 and FMA, chosen at run time
+  /// when the CPU has them, unless EMBANK_VECTORISE=0). Both variants give the same forces
+  /// to round-off; the choice does not depend on the number of threads.
+  bool vectorised() const { return vectorised_; }
+  /// Selects the variant; the vectorised one only where the CPU runs it. Returns the choice.
+  bool set_vectorised(bool on);
   /// Wall time spent so far in compute() on the material models (the return map) and the
   /// plastic stress Q_i, between the two bond passes [s]; zero without plasticity.
   double material_seconds() const { return material_seconds_; }
@@ -202,7 +214,11 @@ class MpsElasticOperator {
  private:
   template <bool kPeriodic, bool kDamped, bool kPlastic>
   void compute_impl(const ParticleSet& ps, double beta, ForceField& out, const PlasticityHook* plastic,
-                    const DampedField* rates) const;
+                    const DampedField* rates, bool energy) const;
+  /// The plastic form of particle i's energy from its network energy u_net and its corrected
+  /// and plain particle strains et, en (energy_of, without the core).
+  double plastic_energy(const ParticleSet& ps, std::size_t i, const PlasticState& plastic, double u_net,
+                        const double* et, const double* en) const;
   /// cos and sin of theta_i / 2 into half_cos_, half_sin_ (for the helper passes).
   void update_half_angles(const ParticleSet& ps) const;
   /// k 2 mu_ij d/n0: b_ij = pair_shear w / |r0|^2 (harmonic mean of the shear moduli).
@@ -210,6 +226,16 @@ class MpsElasticOperator {
   bool has_model(const PlasticityHook& plastic, std::size_t i) const;
   bool takes_part(const ParticleSet& ps, const PlasticityHook& plastic, std::size_t i) const;
   void build_mirror();
+  /// Copies the bonds into the kernel's arrays (all of them, or bond q).
+  void sync_kernel_bonds();
+  void sync_kernel_bond(std::size_t q) {
+    const Bond& b = bonds_[q];
+    k_r0x_[q] = b.r0x;
+    k_r0y_[q] = b.r0y;
+    k_a_[q] = b.a;
+    k_b_[q] = b.b;
+    k_j_[q] = b.j;
+  }
   /// Particle i's share of strain_energy (plastic form when plastic != nullptr), and its
   /// plastic-branch particle strain into strain[3] when given. Needs update_half_angles.
   double energy_of(const ParticleSet& ps, std::size_t i, const PlasticState* plastic, double* strain) const;
@@ -235,10 +261,24 @@ class MpsElasticOperator {
   bool reduced_network_ = false;      ///< some s_i < 1: only valid with the plasticity hook
   double plastic_dn_ = 0.0;           ///< d / n0 (interior) of the plastic branch
   mutable std::vector<double> half_cos_, half_sin_;  ///< cos, sin of theta_i / 2 (scratch)
+  // The bond passes' arrays (bond_kernel.h): the bonds as structure of arrays, padded, kept
+  // equal to bonds_ by every change; and per-step scratch.
+  std::vector<double> k_r0x_, k_r0y_, k_a_, k_b_;
+  std::vector<std::int32_t> k_j_;
+  mutable std::vector<double> k_inv_;      ///< 1 / |r| per bond
+  mutable std::vector<double> k_state_;    ///< x, y, cos, sin of theta/2 per particle
+  mutable std::vector<double> k_rates_;    ///< damped field per particle
+  mutable std::vector<double> k_scalars_;  ///< P, damping P, network share, core stiffness
+  mutable std::vector<double> k_sums1_, k_sums2_;
+  bool vectorised_ = false;
   mutable double material_seconds_ = 0.0;  ///< see material_seconds()
   PeriodicX periodic_;
   double re_ = 0.0, n0_ = 0.0;
 };
+
+/// The bond passes a new operator runs: the vectorised ones where the CPU has AVX2 and FMA,
+/// unless the environment sets EMBANK_VECTORISE=0 (MpsElasticOperator::vectorised()).
+bool vectorised_bond_kernel();
 
 /// Sums values[0..n) in fixed blocks, then the block sums in order: the same result for
 /// any number of threads.
