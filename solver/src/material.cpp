@@ -39,7 +39,8 @@ class DruckerPragerModel final : public MaterialModel {
   void update(const MaterialBatch& b, PlasticState& st) const override {
     for (std::int64_t i = b.begin; i < b.end; ++i) {
       if (b.particle_material[i] != b.material) continue;
-      const double c = std::cos(b.theta[i]), s = std::sin(b.theta[i]);
+      const double c = b.rotation != nullptr ? b.rotation[2 * i] : std::cos(b.theta[i]);
+      const double s = b.rotation != nullptr ? b.rotation[2 * i + 1] : std::sin(b.theta[i]);
       // Total strain to the reference frame: R^T eps R.
       const double exx = b.strain[3 * i], eyy = b.strain[3 * i + 1], exy = b.strain[3 * i + 2];
       const double rxx = c * c * exx + 2 * c * s * exy + s * s * eyy;

@@ -429,6 +429,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
   k_state_.resize(n4);
   k_scalars_.resize(n4);
   if constexpr (kDamped) k_rates_.resize(n4);
+  if constexpr (kPlastic) k_rotation_.resize(2 * ps.size());
   k_sums1_.resize(kernel::kSums1 * ps.size());
   k_sums2_.resize(kernel::kSums2 * ps.size());
   k_inv_.resize(bonds_.size() + kernel::kPad, 1.0);
@@ -478,6 +479,11 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       st[1] = ps.x[i].y();
       st[2] = hc[i];
       st[3] = hs[i];
+      if constexpr (kPlastic) {
+        // cos and sin of theta from the half angles, for the material models.
+        k_rotation_[2 * static_cast<std::size_t>(i)] = hc[i] * hc[i] - hs[i] * hs[i];
+        k_rotation_[2 * static_cast<std::size_t>(i) + 1] = 2.0 * hs[i] * hc[i];
+      }
       if constexpr (kDamped) {
         double* rt = &k_rates_[4 * static_cast<std::size_t>(i)];
         rt[0] = v[i].x();
@@ -566,6 +572,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
           batch.volume = ps.volume.data();
           batch.strain = out.strain.data();
           batch.plastic_stress = out.plastic_stress.data();
+          batch.rotation = k_rotation_.data();
           model->update(batch, *plastic->state);
         }
       }

@@ -65,6 +65,8 @@ struct MaterialBatch {
   const double* volume = nullptr;                   ///< [m2]
   const double* strain = nullptr;                   ///< total strain, 3 per particle (current frame)
   double* plastic_stress = nullptr;                 ///< out: C : eps^p, 3 per particle (current frame)
+  /// cos and sin of theta per particle (2 each), or nullptr: the model takes them from theta
+  const double* rotation = nullptr;
 };
 
 class MaterialModel {

@@ -270,6 +270,7 @@ class MpsElasticOperator {
   mutable std::vector<double> k_rates_;    ///< damped field per particle
   mutable std::vector<double> k_scalars_;  ///< P, damping P, network share, core stiffness
   mutable std::vector<double> k_sums1_, k_sums2_;
+  mutable std::vector<double> k_rotation_;  ///< cos, sin of theta per particle (plastic)
   bool vectorised_ = false;
   mutable double material_seconds_ = 0.0;  ///< see material_seconds()
   PeriodicX periodic_;
