@@ -45,7 +45,6 @@ class VectorisedKernel : public ::testing::TestWithParam<Variant> {};
 
 TEST_P(VectorisedKernel, MatchesThePortablePasses) {
   const Variant var = GetParam();
-  // 13 columns: rows of odd length, so that rows end in every lane of the last step.
   Block b = make_block(LatticeType::kHexagonal, 12, 11);
   const PeriodicX per{var.periodic, -6.0, 12.0};
   const double e = 3.0, nu = 0.3;
@@ -55,6 +54,10 @@ TEST_P(VectorisedKernel, MatchesThePortablePasses) {
   MpsElasticOperator port(b.ps, {ElasticConstants::from_young(e, nu, var.share)}, b.re, b.n0, per,
                           OperatorForm::kCorrected, NumberDensity::kParticle);
   ASSERT_FALSE(port.set_vectorised(false));
+  // Rows end in every lane of their last step of four (the surfaces shorten them).
+  std::vector<bool> ends(4, false);
+  for (std::size_t i = 0; i < b.ps.size(); ++i) ends[static_cast<std::size_t>((vec.offset()[i + 1] - vec.offset()[i]) % 4)] = true;
+  ASSERT_TRUE(ends[0] && ends[1] && ends[2] && ends[3]);
   MaterialParameters mp;
   mp.model = "drucker_prager";
   mp.youngs_modulus = e;
