@@ -259,22 +259,16 @@ __attribute__((target("avx2,fma"))) void pass2(const Args& a, std::int64_t begin
 
 using Pass = void (*)(const Args&, std::int64_t, std::int64_t);
 
-Pass select1(bool p, bool d, bool l) {
-  if (p) {
-    if (d) return l ? pass1<true, true, true> : pass1<true, true, false>;
-    return l ? pass1<true, false, true> : pass1<true, false, false>;
-  }
-  if (d) return l ? pass1<false, true, true> : pass1<false, true, false>;
-  return l ? pass1<false, false, true> : pass1<false, false, false>;
-}
+/// The variants, indexed by 4 periodic + 2 damped + plastic.
+constexpr Pass kPass1[8] = {pass1<false, false, false>, pass1<false, false, true>, pass1<false, true, false>,
+                            pass1<false, true, true>,   pass1<true, false, false>,  pass1<true, false, true>,
+                            pass1<true, true, false>,   pass1<true, true, true>};
+constexpr Pass kPass2[8] = {pass2<false, false, false>, pass2<false, false, true>, pass2<false, true, false>,
+                            pass2<false, true, true>,   pass2<true, false, false>,  pass2<true, false, true>,
+                            pass2<true, true, false>,   pass2<true, true, true>};
 
-Pass select2(bool p, bool d, bool l) {
-  if (p) {
-    if (d) return l ? pass2<true, true, true> : pass2<true, true, false>;
-    return l ? pass2<true, false, true> : pass2<true, false, false>;
-  }
-  if (d) return l ? pass2<false, true, true> : pass2<false, true, false>;
-  return l ? pass2<false, false, true> : pass2<false, false, false>;
+int variant(bool periodic, bool damped, bool plastic) {
+  return 4 * static_cast<int>(periodic) + 2 * static_cast<int>(damped) + static_cast<int>(plastic);
 }
 
 #undef EMBANK_AVX2
@@ -283,12 +277,12 @@ Pass select2(bool p, bool d, bool l) {
 
 void pass1_avx2(const Args& args, bool periodic, bool damped, bool plastic, std::int64_t begin,
                 std::int64_t end) {
-  select1(periodic, damped, plastic)(args, begin, end);
+  kPass1[variant(periodic, damped, plastic)](args, begin, end);
 }
 
 void pass2_avx2(const Args& args, bool periodic, bool damped, bool plastic, std::int64_t begin,
                 std::int64_t end) {
-  select2(periodic, damped, plastic)(args, begin, end);
+  kPass2[variant(periodic, damped, plastic)](args, begin, end);
 }
 
 }  // namespace embank::solver::kernel

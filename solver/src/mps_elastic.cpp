@@ -21,34 +21,52 @@ struct PairKinematics {
   double rx, ry, ex, ey, ux, uy, rr0x, rr0y, inv;
 };
 
+/// cos and sin of theta_ij = theta_i/2 + theta_j/2 from the particle records si, sj
+/// (x, y, cos(theta/2), sin(theta/2)).
+inline void pair_angle(const double* si, const double* sj, double& c, double& s) {
+  c = si[2] * sj[2] - si[3] * sj[3];
+  s = si[3] * sj[2] + si[2] * sj[3];
+}
+
+/// r, R r0 and u of a pair from the particle records si, sj and its reference r0 (no 1/|r|).
 template <bool kPeriodic>
-inline PairKinematics pair_kinematics(const Vec2& xi, const Vec2& xj, double ci, double si,
-                                      double cj, double sj, const Bond& b,
-                                      const PeriodicX& periodic) {
+inline PairKinematics pair_shape(const double* si, const double* sj, double r0x, double r0y,
+                                 const PeriodicX& periodic) {
   PairKinematics k;
-  k.rx = xj.x() - xi.x();
+  k.rx = sj[0] - si[0];
   if constexpr (kPeriodic) k.rx = periodic.wrap(k.rx);
-  k.ry = xj.y() - xi.y();
-  // cos and sin of theta_ij = theta_i/2 + theta_j/2 from the stored half angles.
-  const double c = ci * cj - si * sj;
-  const double s = si * cj + ci * sj;
-  k.rr0x = c * b.r0x - s * b.r0y;
-  k.rr0y = s * b.r0x + c * b.r0y;
+  k.ry = sj[1] - si[1];
+  double c, s;
+  pair_angle(si, sj, c, s);
+  k.rr0x = c * r0x - s * r0y;
+  k.rr0y = s * r0x + c * r0y;
   k.ux = k.rx - k.rr0x;
   k.uy = k.ry - k.rr0y;
-  k.inv = 1.0 / std::sqrt(k.rx * k.rx + k.ry * k.ry);
-  k.ex = k.rx * k.inv;
-  k.ey = k.ry * k.inv;
+  return k;
+}
+
+/// The unit vector of a pair from its 1/|r|.
+inline void set_inverse(PairKinematics& k, double inv) {
+  k.inv = inv;
+  k.ex = k.rx * inv;
+  k.ey = k.ry * inv;
+}
+
+template <bool kPeriodic>
+inline PairKinematics pair_kinematics(const double* si, const double* sj, double r0x, double r0y,
+                                      const PeriodicX& periodic) {
+  PairKinematics k = pair_shape<kPeriodic>(si, sj, r0x, r0y, periodic);
+  set_inverse(k, 1.0 / std::sqrt(k.rx * k.rx + k.ry * k.ry));
   return k;
 }
 
 /// The pair kinematics of bond b of particle i outside the force kernel (outputs, energy,
-/// cutting), with the half-angle cosines and sines already in hc, hs.
-inline PairKinematics pair_at(const ParticleSet& ps, std::size_t i, const Bond& b, const double* hc,
-                              const double* hs, const PeriodicX& periodic) {
-  const auto j = static_cast<std::size_t>(b.j);
-  return periodic.enabled ? pair_kinematics<true>(ps.x[i], ps.x[j], hc[i], hs[i], hc[j], hs[j], b, periodic)
-                          : pair_kinematics<false>(ps.x[i], ps.x[j], hc[i], hs[i], hc[j], hs[j], b, periodic);
+/// cutting), from the particle records of update_state (4 per particle).
+inline PairKinematics pair_at(const double* state, std::size_t i, const Bond& b, const PeriodicX& periodic) {
+  const double* si = state + 4 * i;
+  const double* sj = state + 4 * static_cast<std::size_t>(b.j);
+  return periodic.enabled ? pair_kinematics<true>(si, sj, b.r0x, b.r0y, periodic)
+                          : pair_kinematics<false>(si, sj, b.r0x, b.r0y, periodic);
 }
 
 /// A : (W B - B W) for symmetric 2x2 A, B (xx, yy, xy), W = [0 -1; 1 0]: the derivative of
@@ -68,35 +86,18 @@ inline void shift_plastic_strain(double theta, const double* before, const doubl
 }
 
 
-/// Minimum-image x difference for the kernel's arrays (PeriodicX::wrap).
-template <bool kPeriodic>
-inline double wrap_x(double dx, double period) {
-  if constexpr (kPeriodic) {
-    if (dx > 0.5 * period) return dx - period;
-    if (dx < -0.5 * period) return dx + period;
-  }
-  return dx;
-}
-
 /// The portable pass 1 over particles [begin, end): the sums of bond_kernel.h.
 template <bool kPeriodic, bool kDamped, bool kPlastic>
-void pass1_portable(const kernel::Args& a, std::int64_t begin, std::int64_t end) {
+void pass1_portable(const kernel::Args& a, const PeriodicX& periodic, std::int64_t begin, std::int64_t end) {
   for (std::int64_t i = begin; i < end; ++i) {
     const double* si = a.state + 4 * i;
     double th = 0.0, thd = 0.0, dev = 0.0;
     double axx = 0.0, axy = 0.0, ayx = 0.0, ayy = 0.0;
     for (std::int64_t q = a.offset[i]; q < a.offset[i + 1]; ++q) {
       const std::int64_t j = a.j[q];
-      const double* sj = a.state + 4 * j;
-      const double rx = wrap_x<kPeriodic>(sj[0] - si[0], a.period), ry = sj[1] - si[1];
-      // cos and sin of theta_ij = theta_i/2 + theta_j/2 from the stored half angles.
-      const double c = si[2] * sj[2] - si[3] * sj[3];
-      const double s = si[3] * sj[2] + si[2] * sj[3];
-      const double rr0x = c * a.r0x[q] - s * a.r0y[q], rr0y = s * a.r0x[q] + c * a.r0y[q];
-      const double ux = rx - rr0x, uy = ry - rr0y;
-      const double inv = 1.0 / std::sqrt(rx * rx + ry * ry);
-      a.inv[q] = inv;
-      const double ex = rx * inv, ey = ry * inv;
+      const PairKinematics k = pair_kinematics<kPeriodic>(si, a.state + 4 * j, a.r0x[q], a.r0y[q], periodic);
+      a.inv[q] = k.inv;
+      const double ux = k.ux, uy = k.uy, ex = k.ex, ey = k.ey, rr0x = k.rr0x, rr0y = k.rr0y;
       const double ue = ux * ex + uy * ey;
       th += a.a[q] * ue;
       if (a.energy) dev += a.b[q] * (ux * ux + uy * uy + ue * ue);
@@ -129,7 +130,7 @@ void pass1_portable(const kernel::Args& a, std::int64_t begin, std::int64_t end)
 
 /// The portable pass 2 over particles [begin, end).
 template <bool kPeriodic, bool kDamped, bool kPlastic>
-void pass2_portable(const kernel::Args& a, std::int64_t begin, std::int64_t end) {
+void pass2_portable(const kernel::Args& a, const PeriodicX& periodic, std::int64_t begin, std::int64_t end) {
   for (std::int64_t i = begin; i < end; ++i) {
     const double* si = a.state + 4 * i;
     const double* sci = a.scalars + 4 * i;
@@ -146,15 +147,11 @@ void pass2_portable(const kernel::Args& a, std::int64_t begin, std::int64_t end)
     }
     for (std::int64_t q = a.offset[i]; q < a.offset[i + 1]; ++q) {
       const std::int64_t j = a.j[q];
-      const double* sj = a.state + 4 * j;
       const double* scj = a.scalars + 4 * j;
-      const double rx = wrap_x<kPeriodic>(sj[0] - si[0], a.period), ry = sj[1] - si[1];
-      const double c = si[2] * sj[2] - si[3] * sj[3];
-      const double s = si[3] * sj[2] + si[2] * sj[3];
-      const double rr0x = c * a.r0x[q] - s * a.r0y[q], rr0y = s * a.r0x[q] + c * a.r0y[q];
-      const double ux = rx - rr0x, uy = ry - rr0y;
-      const double inv = a.inv[q];
-      const double ex = rx * inv, ey = ry * inv;
+      PairKinematics k = pair_shape<kPeriodic>(si, a.state + 4 * j, a.r0x[q], a.r0y[q], periodic);
+      set_inverse(k, a.inv[q]);  // pass 1's
+      const double rx = k.rx, ry = k.ry, ux = k.ux, uy = k.uy, rr0x = k.rr0x, rr0y = k.rr0y;
+      const double inv = k.inv, ex = k.ex, ey = k.ey;
       const double aq = a.a[q], bq = a.b[q];
       // The forces and torques are the exact gradients of strain_energy() (at any
       // strain, not only to first order), so energy and angular momentum are conserved
@@ -333,8 +330,7 @@ MpsElasticOperator::MpsElasticOperator(const ParticleSet& ps,
   correction_.assign(3 * n, 0.0);
   for (std::size_t i = 0; i < n; ++i) correction_[3 * i] = correction_[3 * i + 1] = 1.0;
   form_k_ = k;
-  half_cos_.resize(n);
-  half_sin_.resize(n);
+  k_state_.resize(4 * n);
 }
 
 std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
@@ -343,7 +339,7 @@ std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
   const bool rebase = plastic != nullptr && plastic->state != nullptr && !plastic->state->plastic_strain.empty();
   std::vector<double> before;
   if (rebase) particle_strain(ps, before, true);
-  update_half_angles(ps);
+  update_state(ps);
   std::size_t cut = 0;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     if (!failing[i]) continue;
@@ -351,7 +347,7 @@ std::size_t MpsElasticOperator::cut_stretched_bonds(const ParticleSet& ps,
       Bond& b = bonds_[static_cast<std::size_t>(q)];
       if (b.a == 0.0 && b.b == 0.0) continue;
       const auto j = static_cast<std::size_t>(b.j);
-      const PairKinematics k = pair_at(ps, i, b, half_cos_.data(), half_sin_.data(), periodic_);
+      const PairKinematics k = pair_at(k_state_.data(), i, b, periodic_);
       if (k.ux * k.ex + k.uy * k.ey <= 0.0) continue;
       if (min_distance * k.inv > 1.0) continue;
       Bond& m = bonds_[static_cast<std::size_t>(mirror_[static_cast<std::size_t>(q)])];
@@ -465,24 +461,17 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
   // block); each particle's sums come from its own bonds, whatever the blocks.
   constexpr std::int64_t kBlock = 64;
   const std::int64_t nblock = (n + kBlock - 1) / kBlock;
-  double* hc = half_cos_.data();
-  double* hs = half_sin_.data();
 
 #pragma omp parallel if (n >= kParallelMinBonds)
   {
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < n; ++i) {
-      hc[i] = std::cos(0.5 * ps.theta[i]);
-      hs[i] = std::sin(0.5 * ps.theta[i]);
-      double* st = &k_state_[4 * static_cast<std::size_t>(i)];
-      st[0] = ps.x[i].x();
-      st[1] = ps.x[i].y();
-      st[2] = hc[i];
-      st[3] = hs[i];
+      store_state(ps, static_cast<std::size_t>(i));
       if constexpr (kPlastic) {
         // cos and sin of theta from the half angles, for the material models.
-        k_rotation_[2 * static_cast<std::size_t>(i)] = hc[i] * hc[i] - hs[i] * hs[i];
-        k_rotation_[2 * static_cast<std::size_t>(i) + 1] = 2.0 * hs[i] * hc[i];
+        const double hc = k_state_[4 * static_cast<std::size_t>(i) + 2], hs = k_state_[4 * static_cast<std::size_t>(i) + 3];
+        k_rotation_[2 * static_cast<std::size_t>(i)] = hc * hc - hs * hs;
+        k_rotation_[2 * static_cast<std::size_t>(i) + 1] = 2.0 * hs * hc;
       }
       if constexpr (kDamped) {
         double* rt = &k_rates_[4 * static_cast<std::size_t>(i)];
@@ -500,7 +489,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       if (simd)
         kernel::pass1_avx2(args, kPeriodic, kDamped, kPlastic, i0, i1);
       else
-        pass1_portable<kPeriodic, kDamped, kPlastic>(args, i0, i1);
+        pass1_portable<kPeriodic, kDamped, kPlastic>(args, periodic_, i0, i1);
       for (std::int64_t i = i0; i < i1; ++i) {
         const double* sum = &k_sums1_[kernel::kSums1 * static_cast<std::size_t>(i)];
         const double th = sum[0], thd = sum[1];
@@ -606,7 +595,7 @@ void MpsElasticOperator::compute_impl(const ParticleSet& ps, double beta, ForceF
       if (simd)
         kernel::pass2_avx2(args, kPeriodic, kDamped, kPlastic, i0, i1);
       else
-        pass2_portable<kPeriodic, kDamped, kPlastic>(args, i0, i1);
+        pass2_portable<kPeriodic, kDamped, kPlastic>(args, periodic_, i0, i1);
       for (std::int64_t i = i0; i < i1; ++i) {
         const double* sum = &k_sums2_[kernel::kSums2 * static_cast<std::size_t>(i)];
         const double vol = ps.volume[i];
@@ -644,20 +633,18 @@ void MpsElasticOperator::sync_kernel_bonds() {
   for (std::size_t q = 0; q < bonds_.size(); ++q) sync_kernel_bond(q);
 }
 
-void MpsElasticOperator::update_half_angles(const ParticleSet& ps) const {
+void MpsElasticOperator::update_state(const ParticleSet& ps) const {
   const auto n = static_cast<std::int64_t>(ps.size());
+  k_state_.resize(4 * ps.size());
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i) {
-    half_cos_[i] = std::cos(0.5 * ps.theta[i]);
-    half_sin_[i] = std::sin(0.5 * ps.theta[i]);
-  }
+  for (std::int64_t i = 0; i < n; ++i) store_state(ps, static_cast<std::size_t>(i));
 }
 
 void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<double>& strain,
                                          bool plastic_normalisation) const {
   const auto n = static_cast<std::int64_t>(ps.size());
   strain.assign(3 * ps.size(), 0.0);
-  update_half_angles(ps);
+  update_state(ps);
 #pragma omp parallel for schedule(static) if (n >= kParallelMinBonds)
   for (std::int64_t i = 0; i < n; ++i) {
     if (plastic_normalisation) {
@@ -669,7 +656,7 @@ void MpsElasticOperator::particle_strain(const ParticleSet& ps, std::vector<doub
     for (std::int64_t q = offset_[i]; q < offset_[i + 1]; ++q) {
       const Bond& b = bonds_[q];
       const PairKinematics k =
-          pair_at(ps, static_cast<std::size_t>(i), b, half_cos_.data(), half_sin_.data(), periodic_);
+          pair_at(k_state_.data(), static_cast<std::size_t>(i), b, periodic_);
       // d/n0 w eps_ij = d/n0 a (u (x) e + e (x) u) / 2
       exx += b.a * k.ux * k.ex;
       eyy += b.a * k.uy * k.ey;
@@ -724,7 +711,7 @@ void MpsElasticOperator::particle_strain_energy(const ParticleSet& ps, std::vect
                                                 const PlasticState* plastic) const {
   const auto n = static_cast<std::int64_t>(ps.size());
   e.resize(ps.size());
-  update_half_angles(ps);
+  update_state(ps);
   const PlasticState* st = plastic != nullptr && !plastic->plastic_strain.empty() ? plastic : nullptr;
 #pragma omp parallel for schedule(static) if (n >= kParallelMinBonds)
   for (std::int64_t i = 0; i < n; ++i) e[static_cast<std::size_t>(i)] = energy_of(ps, static_cast<std::size_t>(i), st, nullptr);
@@ -736,12 +723,12 @@ double MpsElasticOperator::energy_of(const ParticleSet& ps, std::size_t i, const
   // (|u|^2 + (u.e)^2)). With a plastic state, s_i (U_net,i - V/2 eps : C eps) + V psi(eps~,
   // eps^p) = s_i U_net,i - s_i V/2 eps : C eps + V/2 eps~ : C eps~ - V eps~ : C eps^p + V/2
   // eps^p : C eps^p (eps = d/n0 sym A, eps~ = d/n0 sym(A K)), and half of each bonded pair's
-  // core energy. Needs the half angles of update_half_angles.
+  // core energy. Needs the particle records of update_state.
   double th = 0.0, dev = 0.0, axx = 0.0, axy = 0.0, ayx = 0.0, ayy = 0.0, core = 0.0;
   const bool want_strain = plastic != nullptr || strain != nullptr;
   for (auto q = offset_[i]; q < offset_[i + 1]; ++q) {
     const Bond& b = bonds_[static_cast<std::size_t>(q)];
-    const PairKinematics k = pair_at(ps, i, b, half_cos_.data(), half_sin_.data(), periodic_);
+    const PairKinematics k = pair_at(k_state_.data(), i, b, periodic_);
     const double ue = k.ux * k.ex + k.uy * k.ey;
     th += b.a * ue;
     dev += b.b * (k.ux * k.ux + k.uy * k.uy + ue * ue);
@@ -816,7 +803,7 @@ MpsElasticOperator::Relaxation MpsElasticOperator::relax_flowing_bonds(const Par
                                                                        const std::vector<double>& fraction) {
   PlasticState& st = *plastic.state;
   const std::size_t n = ps.size();
-  update_half_angles(ps);
+  update_state(ps);
   std::vector<std::uint8_t> part(n, 0);
   for (std::size_t i = 0; i < n; ++i) part[i] = takes_part(ps, plastic, i) ? 1 : 0;
   // A pair relaxes when both ends take part and one of them is in plastic flow; the
@@ -861,11 +848,11 @@ MpsElasticOperator::Relaxation MpsElasticOperator::relax_flowing_bonds(const Par
         if (b.a == 0.0 && b.b == 0.0) continue;
         const auto j = static_cast<std::size_t>(b.j);
         const double f = pair_fraction(i, j);
-        const PairKinematics k = pair_at(ps, i, b, half_cos_.data(), half_sin_.data(), periodic_);
+        const PairKinematics k = pair_at(k_state_.data(), i, b, periodic_);
         if (f > 0.0) {
           // r0 += f R(theta_ij)^T u: the pair's reference moves towards its current shape.
-          const double c = half_cos_[i] * half_cos_[j] - half_sin_[i] * half_sin_[j];
-          const double s = half_sin_[i] * half_cos_[j] + half_cos_[i] * half_sin_[j];
+          double c, s;
+          pair_angle(&k_state_[4 * i], &k_state_[4 * j], c, s);
           b.r0x += f * (c * k.ux + s * k.uy);
           b.r0y += f * (-s * k.ux + c * k.uy);
           ++nr;
@@ -931,7 +918,7 @@ std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const Plas
                                                double min_distance) {
   const PlasticState& st = *plastic.state;
   const std::size_t n = ps.size();
-  update_half_angles(ps);
+  update_state(ps);
   // A new pair: both ends take part, one is in plastic flow, neither failed in tension or
   // in shear (a crack does not heal), and the pair is outside the bonded core (its energy
   // is zero).
@@ -970,8 +957,8 @@ std::size_t MpsElasticOperator::bond_new_pairs(const ParticleSet& ps, const Plas
       // r0 = R(theta_ij)^T r: the pair starts undeformed.
       Bond b;
       b.j = jc;
-      const double cs = half_cos_[i] * half_cos_[j] - half_sin_[i] * half_sin_[j];
-      const double sn = half_sin_[i] * half_cos_[j] + half_cos_[i] * half_sin_[j];
+      double cs, sn;
+      pair_angle(&k_state_[4 * i], &k_state_[4 * j], cs, sn);
       b.r0x = cs * rx + sn * ry;
       b.r0y = -sn * rx + cs * ry;
       const double w = mps_weight(len, re_);

@@ -22,6 +22,7 @@
 // u_ij (beta * du_ij/dt added to u_ij), reported separately so that its dissipation
 // can be booked; a Maxwell element applies it to its stretch field instead of the rates.
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -219,8 +220,16 @@ class MpsElasticOperator {
   /// and plain particle strains et, en (energy_of, without the core).
   double plastic_energy(const ParticleSet& ps, std::size_t i, const PlasticState& plastic, double u_net,
                         const double* et, const double* en) const;
-  /// cos and sin of theta_i / 2 into half_cos_, half_sin_ (for the helper passes).
-  void update_half_angles(const ParticleSet& ps) const;
+  /// The particle records of k_state_ at the current state (for the helper passes).
+  void update_state(const ParticleSet& ps) const;
+  /// Particle i's record: x, y, cos(theta/2), sin(theta/2).
+  void store_state(const ParticleSet& ps, std::size_t i) const {
+    double* st = &k_state_[4 * i];
+    st[0] = ps.x[i].x();
+    st[1] = ps.x[i].y();
+    st[2] = std::cos(0.5 * ps.theta[i]);
+    st[3] = std::sin(0.5 * ps.theta[i]);
+  }
   /// k 2 mu_ij d/n0: b_ij = pair_shear w / |r0|^2 (harmonic mean of the shear moduli).
   double pair_shear(std::size_t i, std::size_t j, double k) const;
   bool has_model(const PlasticityHook& plastic, std::size_t i) const;
@@ -237,7 +246,7 @@ class MpsElasticOperator {
     k_j_[q] = b.j;
   }
   /// Particle i's share of strain_energy (plastic form when plastic != nullptr), and its
-  /// plastic-branch particle strain into strain[3] when given. Needs update_half_angles.
+  /// plastic-branch particle strain into strain[3] when given. Needs update_state.
   double energy_of(const ParticleSet& ps, std::size_t i, const PlasticState* plastic, double* strain) const;
   /// Particle strain eps_i (3 per particle, current frame), helper for outputs and cutting.
   void particle_strain(const ParticleSet& ps, std::vector<double>& strain, bool plastic_normalisation) const;
@@ -260,13 +269,13 @@ class MpsElasticOperator {
   double core_distance_ = 0.0;        ///< d_core [m]: bonded pairs closer than it repel
   bool reduced_network_ = false;      ///< some s_i < 1: only valid with the plasticity hook
   double plastic_dn_ = 0.0;           ///< d / n0 (interior) of the plastic branch
-  mutable std::vector<double> half_cos_, half_sin_;  ///< cos, sin of theta_i / 2 (scratch)
   // The bond passes' arrays (bond_kernel.h): the bonds as structure of arrays, padded, kept
   // equal to bonds_ by every change; and per-step scratch.
   std::vector<double> k_r0x_, k_r0y_, k_a_, k_b_;
   std::vector<std::int32_t> k_j_;
   mutable std::vector<double> k_inv_;      ///< 1 / |r| per bond
-  mutable std::vector<double> k_state_;    ///< x, y, cos, sin of theta/2 per particle
+  /// x, y, cos and sin of theta/2 per particle: the state every bond pass reads
+  mutable std::vector<double> k_state_;
   mutable std::vector<double> k_rates_;    ///< damped field per particle
   mutable std::vector<double> k_scalars_;  ///< P, damping P, network share, core stiffness
   mutable std::vector<double> k_sums1_, k_sums2_;
