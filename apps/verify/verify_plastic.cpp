@@ -442,11 +442,18 @@ std::vector<Row> run_srm_water(bool quick) {
 // Cohesionless Drucker-Prager (c = 0, phi = 30 deg), bonds cut on tension, DEM contact
 // with friction 30 deg, a column of width L0 = 1 m and height a L0 against a back wall on
 // a rough base (a fixed wall: contact friction equal to phi), released under gravity; the
-// bonds of flowing particles relax (flow_relaxation = 1). Run-out (L_inf - L0)/L0 against
-// 1.2 a (a < 2.3) or 1.9 a^(2/3), and below a = 1.15 the final height against H_inf = a L0;
-// a point passes within a factor 0.7 to 1.5 of the law; at l0 = 0.1, 0.07, 0.05 m, the
-// run-out within 10 % of the next coarser one's. The log also gives the run-out to the
-// toe of the continuous deposit (deposit_toe).
+// bonds of flowing particles relax (flow_relaxation = 1). The separated grains roll: the
+// contacts turn their spins, against a rolling resistance (contact.spin,
+// kCollapseRollingFriction). Run-out (L_inf - L0)/L0 to the toe of the continuous deposit
+// (deposit_toe) against 1.2 a (a < 2.3) or 1.9 a^(2/3), and below a = 1.15 the final height
+// against H_inf = a L0; a point passes within a factor 0.7 to 1.5 of the law; at l0 = 0.1,
+// 0.07, 0.05 m, the run-out within 10 % of the next coarser one's. The log also gives the
+// run-out to the farthest particle.
+
+/// The contacts' coefficient of rolling resistance mu_r in `collapse`, chosen from the
+/// a = 3 column at l0 = 0.1 m (docs/verification.md, "collapse"): the deposit's toe was
+/// 1.47, 1.34, 1.44, 1.09, 1.06 and 0.89 of Lube's law at mu_r = 0, 0.1, 0.2, 0.4, 1 and 2.
+constexpr double kCollapseRollingFriction = 1.0;
 
 /// The toe of the continuous deposit: the farthest right edge (centre + l0/2) of the
 /// largest set of soil particles joined by gaps under half a spacing (centres closer than
@@ -489,6 +496,8 @@ std::vector<Row> run_collapse(bool quick) {
       s.contact.mode = ContactMode::kOn;
       s.contact.friction_angle = 30.0;
       s.contact.restitution = 0.2;
+      s.contact.spin = true;
+      s.contact.rolling_friction = kCollapseRollingFriction;
       const double dy = l0 * std::sqrt(3.0) / 2.0;
       const double reach = width * (2.0 + 3.0 * a);
       s.domain = {-1.0, reach + 2.0, -1.0, height + 1.0};
@@ -518,13 +527,13 @@ std::vector<Row> run_collapse(bool quick) {
           front = std::max(front, sim.particles().x[i].x() + 0.5 * l0);
           top = std::max(top, sim.particles().x[i].y() + 0.5 * dy);
         }
-        runout = (front - width) / width;
-        const double toe_runout = (deposit_toe(sim, l0) - width) / width;
+        const double farthest = (front - width) / width;
+        runout = (deposit_toe(sim, l0) - width) / width;
         n = sim.particles().size();
         std::fprintf(stderr,
-                     "collapse a = %g, l0 = %g: run-out %.3f (law %.3f), run-out to the toe of the continuous deposit %.3f, "
-                     "final height %.3f of %.3f, %zu bonds cut\n",
-                     a, l0, runout, law, toe_runout, top, top0, sim.bonds_cut());
+                     "collapse a = %g, l0 = %g: run-out to the toe of the continuous deposit %.3f (law %.3f), to the "
+                     "farthest particle %.3f, final height %.3f of %.3f, %zu bonds cut\n",
+                     a, l0, runout, law, farthest, top, top0, sim.bonds_cut());
       } catch (const RunError& e) {
         std::fprintf(stderr, "collapse a = %g, l0 = %g: %s\n", a, l0, e.what());
       }

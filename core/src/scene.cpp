@@ -515,6 +515,15 @@ const Section& scene_schema() {
               .to(&ContactSpec::friction_angle),
           real("distance_ratio", 1.0, gt(0), "-", "contact distance / l0")
               .to(&ContactSpec::distance_ratio),
+          boolean("spin", false,
+                  "the contact force acts at the contact point: its tangential part turns both "
+                  "particles' spins, and the slip includes them (discs that roll); false: it acts "
+                  "through the centres")
+              .to(&ContactSpec::spin),
+          real("rolling_friction", 0.0, ge(0), "-",
+               "coefficient of rolling resistance mu_r: a rolling spring whose moment is capped "
+               "at mu_r R_r F_n (R_r = d_c / 4); needs spin = true")
+              .to(&ContactSpec::rolling_friction),
       }};
   static const Section kBody{
       .doc =
@@ -970,7 +979,7 @@ void name_stages(std::vector<StageSpec>& stages) {
   }
 }
 
-/// [[stages]] replaces the [geostatic] and time.duration sugar: not both.
+/// A detached body touches the others by contact only.
 void check_detached(const Scene& s, const schema::Resolved& r, const std::string& source) {
   if (s.contact.mode != ContactMode::kOff) return;
   for (std::size_t k = 0; k < s.bodies.size(); ++k) {
@@ -982,6 +991,15 @@ void check_detached(const Scene& s, const schema::Resolved& r, const std::string
   }
 }
 
+/// Rolling resistance acts on the spins that contact.spin lets the contacts turn.
+void check_contact(const Scene& s, const schema::Resolved& r, const std::string& source) {
+  if (s.contact.rolling_friction > 0.0 && !s.contact.spin) {
+    throw InputError(source, r.line_of("contact.rolling_friction"), "contact.rolling_friction",
+                     "rolling resistance acts on the spins: it needs contact.spin = true");
+  }
+}
+
+/// [[stages]] replaces the [geostatic] and time.duration sugar: not both.
 void check_stages(const Scene& s, const schema::Resolved& r, const std::string& source) {
   if (s.stages.empty()) return;
   if (s.geostatic.enabled) {
@@ -1607,6 +1625,7 @@ Scene parse_scene(const std::string& text, const std::string& source_name,
   check_geometry(scene, resolved, source_name);
   check_stages(scene, resolved, source_name);
   check_detached(scene, resolved, source_name);
+  check_contact(scene, resolved, source_name);
   return scene;
 }
 
@@ -1638,6 +1657,7 @@ void validate_scene(const Scene& scene) {
   check_geometry(scene, resolved, source);
   check_stages(scene, resolved, source);
   check_detached(scene, resolved, source);
+  check_contact(scene, resolved, source);
 }
 
 nlohmann::json scene_to_json(const Scene& s) { return schema::write_table(scene_schema(), s); }

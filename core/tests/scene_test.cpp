@@ -732,6 +732,14 @@ TEST(SceneCrossChecks, ReferenceWallMustNameAWall) {
   EXPECT_NO_THROW(parse(replace_line("reference_wall = \"base\"", "reference_wall = \"\"").text));
 }
 
+TEST(SceneCrossChecks, RollingFrictionNeedsSpin) {
+  EXPECT_TRUE(text_fails(with_tail("[contact]\nmode = \"on\"\nrolling_friction = 0.1\n"), base_line_count() + 3,
+                         "contact.rolling_friction", {"needs contact.spin = true"}));
+  const Scene s = parse(with_tail("[contact]\nmode = \"on\"\nspin = true\nrolling_friction = 0.1\n"));
+  EXPECT_TRUE(s.contact.spin);
+  EXPECT_EQ(s.contact.rolling_friction, 0.1);
+}
+
 TEST(SceneCrossChecks, SeveralMovingWallsWithDampingNeedAReferenceWall) {
   std::vector<std::string> lines = base_lines();
   ASSERT_EQ(lines[24], "reference_wall = \"base\"");

@@ -16,6 +16,7 @@ ContactModel::ContactModel(const ContactSpec& spec, const std::vector<double>& y
   const double le = std::log(spec.restitution);
   zeta_ = spec.restitution >= 1.0 ? 0.0 : -le / std::sqrt(std::numbers::pi * std::numbers::pi + le * le);
   mu_ = std::tan(spec.friction_angle * std::numbers::pi / 180.0);
+  mu_r_ = spec.spin ? spec.rolling_friction : 0.0;
   energy_.assign(ps.size(), 0.0);
   lost_.assign(ps.size(), 0.0);
   damp_.assign(ps.size(), Vec2::Zero());
@@ -37,7 +38,8 @@ void ContactModel::rebuild(const ParticleSet& ps, const MpsElasticOperator& bond
   const std::size_t n = ps.size();
   std::vector<std::int64_t> offset(n + 1, 0);
   std::vector<std::int32_t> nbr;
-  std::vector<double> xi;
+  std::vector<double> xi, roll;
+  const bool rolling = mu_r_ > 0.0;
   nbr.reserve(near.index.size() / 4);
   const auto& boff = bonds.offset();
   const auto& bl = bonds.bonds();
@@ -53,17 +55,19 @@ void ContactModel::rebuild(const ParticleSet& ps, const MpsElasticOperator& bond
       if (q < boff[i + 1] && bl[static_cast<std::size_t>(q)].j == j && bonds.bond_alive(static_cast<std::size_t>(q))) {
         continue;
       }
-      // Keep the tangential spring of a pair that was already a candidate.
+      // Keep the springs of a pair that was already a candidate.
       while (old < old_end && nbr_[static_cast<std::size_t>(old)] < j) ++old;
-      const double keep = (old < old_end && nbr_[static_cast<std::size_t>(old)] == j) ? xi_[static_cast<std::size_t>(old)] : 0.0;
+      const bool was = old < old_end && nbr_[static_cast<std::size_t>(old)] == j;
       nbr.push_back(j);
-      xi.push_back(keep);
+      xi.push_back(was ? xi_[static_cast<std::size_t>(old)] : 0.0);
+      if (rolling) roll.push_back(was ? roll_[static_cast<std::size_t>(old)] : 0.0);
     }
     offset[i + 1] = static_cast<std::int64_t>(nbr.size());
   }
   offset_ = std::move(offset);
   nbr_ = std::move(nbr);
   xi_ = std::move(xi);
+  roll_ = std::move(roll);
   x_built_ = ps.x;
   stale_ = false;
   ++rebuilds_;
@@ -71,7 +75,7 @@ void ContactModel::rebuild(const ParticleSet& ps, const MpsElasticOperator& bond
 }
 
 void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bonds, double dt,
-                           std::vector<Vec2>& force) {
+                           std::vector<Vec2>& force, std::vector<double>& torque) {
   const auto n = static_cast<std::int64_t>(ps.size());
   if (!stale_) {
     double worst = 0.0;
@@ -79,26 +83,38 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
     if (4.0 * worst > skin_ * skin_) stale_ = true;
   }
   if (stale_) rebuild(ps, bonds);
-  const double dc = dc_, mu = mu_, zeta = zeta_;
+  const double dc = dc_, mu = mu_, zeta = zeta_, mu_r = mu_r_;
+  const bool spin = spec_.spin, rolling = mu_r > 0.0;
+  // Rolling radius R_i R_j / (R_i + R_j) of two discs of diameter d_c.
+  const double rr = 0.25 * dc;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec2 f = Vec2::Zero(), fd = Vec2::Zero();
-    double en = 0.0, lost = 0.0, deepest = 0.0;
+    double tq = 0.0, en = 0.0, lost = 0.0, deepest = 0.0;
     std::int32_t touching = 0;
     for (auto k = offset_[i]; k < offset_[i + 1]; ++k) {
       const std::int32_t j = nbr_[static_cast<std::size_t>(k)];
       double& xi = xi_[static_cast<std::size_t>(k)];
+      // Pair constants: harmonic mean of E, effective mass (a wall is infinitely heavy).
+      const double ei = youngs_[static_cast<std::size_t>(ps.material[i])];
+      const double ej = youngs_[static_cast<std::size_t>(ps.material[j])];
+      const double kn = spec_.stiffness_factor * 2.0 * ei * ej / (ei + ej);
+      const double kt = spec_.tangential_ratio * kn;
+      // Rolling stiffness of Ai et al. (2011): 2.25 k_n mu_r^2 R_r^2.
+      const double kr = 2.25 * kn * mu_r * mu_r * rr * rr;
       double rx = ps.x[j].x() - ps.x[i].x();
       rx = periodic_.wrap(rx);
       const double ry = ps.x[j].y() - ps.x[i].y();
       const double d = std::sqrt(rx * rx + ry * ry);
       if (d >= dc || d <= 0.0) {
-        // Out of touch: the tangential spring lets go of its energy.
-        lost += 0.5 * 0.5 * spec_.tangential_ratio * spec_.stiffness_factor *
-                (2.0 * youngs_[static_cast<std::size_t>(ps.material[i])] * youngs_[static_cast<std::size_t>(ps.material[j])] /
-                 (youngs_[static_cast<std::size_t>(ps.material[i])] + youngs_[static_cast<std::size_t>(ps.material[j])])) *
-                xi * xi;
+        // Out of touch: the springs let go of their energy.
+        lost += 0.5 * 0.5 * kt * xi * xi;
         xi = 0.0;
+        if (rolling) {
+          double& th = roll_[static_cast<std::size_t>(k)];
+          lost += 0.5 * 0.5 * kr * th * th;
+          th = 0.0;
+        }
         continue;
       }
       ++touching;
@@ -106,12 +122,10 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
       const double delta = dc - d;
       deepest = std::max(deepest, delta);
       const double vx = ps.v[j].x() - ps.v[i].x(), vy = ps.v[j].y() - ps.v[i].y();
-      const double vn = vx * nx + vy * ny, vt = vx * tx + vy * ty;
-      // Pair constants: harmonic mean of E, effective mass (a wall is infinitely heavy).
-      const double ei = youngs_[static_cast<std::size_t>(ps.material[i])];
-      const double ej = youngs_[static_cast<std::size_t>(ps.material[j])];
-      const double kn = spec_.stiffness_factor * 2.0 * ei * ej / (ei + ej);
-      const double kt = spec_.tangential_ratio * kn;
+      const double vn = vx * nx + vy * ny;
+      // The slip rate of the contact points, d/2 out from each centre along +-n: the spins
+      // (counter-clockwise) move i's point by +w_i d/2 t and j's by -w_j d/2 t.
+      const double vt = vx * tx + vy * ty - (spin ? 0.5 * d * (ps.omega[i] + ps.omega[j]) : 0.0);
       const bool wi = !ps.is_soil(static_cast<std::size_t>(i)), wj = !ps.is_soil(static_cast<std::size_t>(j));
       const double meff = wi ? ps.mass[j] : wj ? ps.mass[i] : ps.mass[i] * ps.mass[j] / (ps.mass[i] + ps.mass[j]);
       const double cn = 2.0 * zeta * std::sqrt(meff * kn);
@@ -140,8 +154,26 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
       }
       en += 0.5 * 0.5 * (kn * delta * delta + kt * xi * xi);
       f += Vec2(-fn * nx + ft * tx, -fn * ny + ft * ty);
+      // The force ft t at i's contact point, (d/2) n from its centre: moment (d/2) ft. The
+      // pair's moments cancel the moment of the pair of forces, so angular momentum is kept.
+      if (spin) tq += 0.5 * d * ft;
+      if (rolling) {
+        // Rolling spring on the relative rotation, the same slip rule as the tangential one.
+        double& th = roll_[static_cast<std::size_t>(k)];
+        const double trial_r = th + (ps.omega[i] - ps.omega[j]) * dt;
+        double kept_r = trial_r;
+        const double limit_r = mu_r * rr * std::max(fn, 0.0);
+        if (kr * std::abs(trial_r) > limit_r) {
+          kept_r = std::copysign(limit_r / kr, trial_r);
+          lost += 0.5 * 0.5 * kr * (th + kept_r) * (trial_r - kept_r);
+        }
+        th = kept_r;
+        en += 0.5 * 0.5 * kr * th * th;
+        tq -= kr * th;
+      }
     }
     force[static_cast<std::size_t>(i)] += f;
+    if (spin) torque[static_cast<std::size_t>(i)] += tq;
     damp_[static_cast<std::size_t>(i)] = fd;
     damp_power_[static_cast<std::size_t>(i)] = fd.dot(ps.v[static_cast<std::size_t>(i)]);
     energy_[static_cast<std::size_t>(i)] = en;
@@ -173,7 +205,22 @@ double ContactModel::stable_dt(const ParticleSet& ps) const {
     if (ps.is_soil(i)) mmin = std::min(mmin, ps.mass[i]);
   // Two equal soil particles: m_eff = m/2; against a wall: m. The lighter bound governs.
   const double w = std::sqrt(kmax / (0.5 * mmin));
-  return 0.9 * (2.0 / w) * (std::sqrt(1.0 + zeta_ * zeta_) - zeta_);
+  double dt = 0.9 * (2.0 / w) * (std::sqrt(1.0 + zeta_ * zeta_) - zeta_);
+  if (spec_.spin) {
+    // The tangential spring moves both centres and both contact points, d_c/2 out from
+    // spins of inertia I: w_t^2 = k_t (2/m + 2 (d_c/2)^2 / I) for two equal particles. The
+    // rolling spring on the two spins: w_r^2 = k_r 2 / I. Both undamped; their sum bounds
+    // the coupled mode.
+    double imin = 1e300;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (ps.is_soil(i)) imin = std::min(imin, ps.inertia[i]);
+    const double kt = spec_.tangential_ratio * kmax;
+    const double rr = 0.25 * dc_;
+    const double kr = 2.25 * kmax * mu_r_ * mu_r_ * rr * rr;
+    const double w2 = kt * (2.0 / mmin + 0.5 * dc_ * dc_ / imin) + 2.0 * kr / imin;
+    dt = std::min(dt, 0.9 * 2.0 / std::sqrt(w2));
+  }
+  return dt;
 }
 
 template <class Archive, class Self>
@@ -184,6 +231,7 @@ void ContactModel::fields(Archive& a, Self& self) {
   a.io(self.offset_);
   a.io(self.nbr_);
   a.io(self.xi_);
+  a.io(self.roll_);
   a.io(self.energy_);
   a.io(self.lost_);
   a.io(self.damp_);

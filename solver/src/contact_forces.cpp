@@ -5,7 +5,7 @@ namespace embank::solver {
 void ContactForces::post_force(SolverState& s, StepContext& c) {
   ContactModel& contact = *s.contact;
   const double rebuild_before = contact.rebuild_seconds();
-  contact.compute(s.ps, *s.op, c.dt, s.forces.force);
+  contact.compute(s.ps, *s.op, c.dt, s.forces.force, s.forces.torque);
   const double rebuild = contact.rebuild_seconds() - rebuild_before;
   s.times.neighbours += rebuild;
   s.times.contact += c.lap() - rebuild;

@@ -415,25 +415,90 @@ TEST(Contact, DroppedParticleReboundsWithTheRestitution) {
 // second order in dt, not first. (Booked as the drop of the tangential spring's energy and
 // with the dashpot on the velocity of n - 1/2, the balance error here was 2.4 to 2.9 %.)
 TEST(Contact, BouncingAndSlidingParticleBalancesItsEnergy) {
-  for (double e : {0.3, 0.8}) {
-    Scene s = block_over_floor(e, 0.04, 0.04, 0.1, 3.0, LatticeType::kSquare);
-    s.domain = {-1.0, 4.0, -1.0, 1.0, false};  // room to slide along the floor
-    s.physics.gravity = {0.0, -9.81};
+  // Without spin the grain slides; with spin it also rolls, until its rolling resistance
+  // stops it.
+  for (const bool spin : {false, true}) {
+    for (double e : {0.3, 0.8}) {
+      Scene s = block_over_floor(e, 0.04, 0.04, 0.1, 3.0, LatticeType::kSquare);
+      s.domain = {-1.0, 4.0, -1.0, 1.0, false};  // room to slide along the floor
+      s.physics.gravity = {0.0, -9.81};
+      s.contact.spin = spin;
+      s.contact.rolling_friction = spin ? 0.2 : 0.0;
+      Simulation sim(s);
+      ASSERT_NE(sim.contact(), nullptr);
+      for (std::size_t i = 0; i < sim.particles().size(); ++i)
+        if (sim.particles().is_soil(i)) sim.particles().v[i] = Vec2(1.5, -1.0);
+      sim.begin_stage("dynamic");
+      const double dt = sim.time_step().dt;
+      const auto steps = static_cast<std::int64_t>((spin ? 4.0 : 0.8) / dt);
+      double spun = 0.0;
+      for (std::int64_t k = 0; k < steps; ++k) {
+        sim.step(false, k + 1 == steps);
+        for (std::size_t i = 0; i < sim.particles().size(); ++i)
+          if (sim.particles().is_soil(i)) spun = std::max(spun, std::abs(sim.particles().omega[i]));
+      }
+      const EnergyState& en = sim.energy();
+      double mass = 0.0;
+      for (std::size_t i = 0; i < sim.particles().size(); ++i)
+        if (sim.particles().is_soil(i)) mass += sim.particles().mass[i];
+      EXPECT_LT(en.kinetic, 1e-3 * 0.5 * mass * (1.5 * 1.5 + 1.0));  // it slid and stopped
+      EXPECT_LT(en.balance_error(), 1e-3) << "restitution " << e;
+      if (spin) {
+        EXPECT_GT(spun, 10.0) << "the contacts turn the grain";
+      } else {
+        EXPECT_EQ(spun, 0.0) << "forces through the centres";
+      }
+      std::printf("spin %d, restitution %.1f: contact loss %.6g J/m, balance error %.3g, largest spin %.3g rad/s\n",
+                  spin, e, en.contact_loss, en.balance_error(), spun);
+    }
+  }
+}
+
+// Two free grains collide off-centre. With spin the contact's moments balance the moment of
+// its pair of forces, so orbital plus spin angular momentum is kept to round-off; through
+// the centres the friction changes it.
+TEST(Contact, OffCentreCollisionKeepsAngularMomentumWithSpin) {
+  for (const bool spin : {false, true}) {
+    Scene s = block_scene(0.04, 0.04, 0.05);
+    s.lattice.type = LatticeType::kSquare;
+    s.domain = {-2.0, 2.0, -2.0, 2.0, false};
+    BodySpec other = s.bodies[0];
+    other.name = "other";
+    other.x_min = 0.5;
+    other.x_max = 0.54;
+    s.bodies.push_back(other);
+    s.contact.mode = ContactMode::kOn;
+    s.contact.restitution = 0.5;
+    s.contact.stiffness_factor = 0.02;
+    s.contact.friction_angle = 30.0;
+    s.contact.spin = spin;
     Simulation sim(s);
-    ASSERT_NE(sim.contact(), nullptr);
-    for (std::size_t i = 0; i < sim.particles().size(); ++i)
-      if (sim.particles().is_soil(i)) sim.particles().v[i] = Vec2(1.5, -1.0);
+    ParticleSet& ps = sim.particles();
+    ASSERT_EQ(ps.size(), 2u);
+    ps.x[1] = Vec2(0.5, 0.02);  // off the line of the centres by 0.4 d_c
+    ps.v[0] = Vec2(1.0, 0.0);
+    ps.v[1] = Vec2(-1.0, 0.0);
     sim.begin_stage("dynamic");
+    const Momenta m0 = momenta(ps);
     const double dt = sim.time_step().dt;
-    const auto steps = static_cast<std::int64_t>(0.8 / dt);
-    for (std::int64_t k = 0; k < steps; ++k) sim.step(false, k + 1 == steps);
-    const EnergyState& en = sim.energy();
-    double mass = 0.0;
-    for (std::size_t i = 0; i < sim.particles().size(); ++i)
-      if (sim.particles().is_soil(i)) mass += sim.particles().mass[i];
-    EXPECT_LT(en.kinetic, 1e-3 * 0.5 * mass * (1.5 * 1.5 + 1.0));  // it slid and stopped
-    EXPECT_LT(en.balance_error(), 1e-3) << "restitution " << e;
-    std::printf("restitution %.1f: contact loss %.6g J/m, balance error %.3g\n", e, en.contact_loss, en.balance_error());
+    bool touched = false;
+    for (int k = 0; k < static_cast<int>(0.5 / dt); ++k) {
+      sim.step(false, false);
+      if (sim.contact()->contact_count()[0] > 0) touched = true;
+    }
+    ASSERT_TRUE(touched);
+    const Momenta m1 = momenta(ps);
+    EXPECT_LT((m1.p - m0.p).norm() / m0.scale_p, 1e-13);
+    const double dl = std::abs(m1.l - m0.l) / m0.scale_l;
+    if (spin) {
+      EXPECT_LT(dl, 1e-12);
+      EXPECT_GT(std::abs(ps.omega[0]), 1.0);
+      EXPECT_EQ(ps.omega[0], ps.omega[1]);  // equal moments on equal grains
+    } else {
+      EXPECT_GT(dl, 1e-3);
+    }
+    std::printf("spin %d: angular momentum change %.3g of its scale, spins %.4g %.4g rad/s\n", spin, dl,
+                ps.omega[0], ps.omega[1]);
   }
 }
 

@@ -60,6 +60,8 @@ struct ContactSpec {
   double restitution = 0.5;       ///< normal coefficient of restitution e in (0, 1]
   double friction_angle = 30.0;   ///< Coulomb friction angle of contacts [deg]
   double distance_ratio = 1.0;    ///< contact distance / l0
+  bool spin = false;              ///< contacts turn the spins: torque, slip at the contact point
+  double rolling_friction = 0.0;  ///< mu_r: rolling moment capped at mu_r R_r F_n (with spin)
 };
 
 enum class LatticeType { kHexagonal, kSquare };

@@ -3,7 +3,10 @@
 // after Cundall and Strack (1979): a normal spring k_n with a dashpot c_n set by the
 // coefficient of restitution, a tangential spring k_t with Coulomb friction, between discs
 // of diameter d_c (the contact distance). Walls are particles too, so contact against walls
-// needs nothing extra. Pairs are found on a Verlet list (contact distance + skin), rebuilt
+// needs nothing extra. With `spin` the tangential force acts at the contact point, half the
+// distance out: it turns both spins, and the slip is that of the contact points. A rolling
+// spring on the relative rotation, capped at mu_r R_r F_n (Ai et al. 2011, their type C
+// without its dashpot), then resists rolling. Pairs are found on a Verlet list (contact distance + skin), rebuilt
 // when a particle has moved more than half the skin or a bond was cut.
 //
 // Gather style like the bond kernel: each particle sums its own contacts; the tangential
@@ -28,10 +31,11 @@ class ContactModel {
   ContactModel(const ContactSpec& spec, const std::vector<double>& youngs, double l0,
                const PeriodicX& periodic, const ParticleSet& ps);
 
-  /// Adds the contact forces at x(n) (dashpot on the rates at n - 1/2) to `force` and
-  /// advances the tangential springs by dt, booking the friction's loss. Call once per step,
-  /// then book_dashpots after the update.
-  void compute(const ParticleSet& ps, const MpsElasticOperator& bonds, double dt, std::vector<Vec2>& force);
+  /// Adds the contact forces at x(n) (dashpot on the rates at n - 1/2) to `force`, and with
+  /// spin their moments to `torque`, and advances the tangential and rolling springs by dt,
+  /// booking the friction's loss. Call once per step, then book_dashpots after the update.
+  void compute(const ParticleSet& ps, const MpsElasticOperator& bonds, double dt, std::vector<Vec2>& force,
+               std::vector<double>& torque);
   /// Books the dashpots' loss of the step: minus the power of the dashpot forces of the last
   /// compute at the centred velocities (v(n - 1/2) + v(n + 1/2)) / 2, the rate at which the
   /// leapfrog update lets them work. Call after the update, with the walls' particles moved.
@@ -55,7 +59,8 @@ class ContactModel {
   double max_overlap() const;
 
   /// The largest stable step of the contact springs with their dashpots:
-  /// 0.9 (2/w)(sqrt(1 + z^2) - z), w = sqrt(k_n / m_eff) of the stiffest, lightest pair.
+  /// 0.9 (2/w)(sqrt(1 + z^2) - z), w = sqrt(k_n / m_eff) of the stiffest, lightest pair; with
+  /// spin also 0.9 (2/w) of the undamped tangential and rolling springs on the spins.
   double stable_dt(const ParticleSet& ps) const;
 
   double contact_distance() const { return dc_; }
@@ -74,7 +79,7 @@ class ContactModel {
   ContactSpec spec_;
   std::vector<double> youngs_;
   PeriodicX periodic_;
-  double dc_ = 0.0, skin_ = 0.0, zeta_ = 0.0, mu_ = 0.0;
+  double dc_ = 0.0, skin_ = 0.0, zeta_ = 0.0, mu_ = 0.0, mu_r_ = 0.0;
   bool stale_ = true;
   std::size_t rebuilds_ = 0;
   double rebuild_seconds_ = 0.0;
@@ -82,6 +87,7 @@ class ContactModel {
   std::vector<std::int64_t> offset_;  ///< candidate rows
   std::vector<std::int32_t> nbr_;
   std::vector<double> xi_;            ///< tangential spring per directed entry [m]
+  std::vector<double> roll_;          ///< rolling spring per directed entry, own minus other's rotation [rad] (with rolling friction)
   std::vector<double> energy_;        ///< half the spring energy of each particle's contacts
   std::vector<double> lost_;          ///< dissipated energy attributed to each particle
   std::vector<Vec2> damp_;            ///< dashpot force on each particle at the last compute
