@@ -447,8 +447,8 @@ std::vector<Row> run_srm_water(bool quick) {
 // kCollapseRollingFriction). Run-out (L_inf - L0)/L0 to the toe of the continuous deposit
 // (deposit_toe) against 1.2 a (a < 2.3) or 1.9 a^(2/3), and below a = 1.15 the final height
 // against H_inf = a L0; a point passes within a factor 0.7 to 1.5 of the law; at l0 = 0.1,
-// 0.07, 0.05 m, the run-out within 10 % of the next coarser one's. The log also gives the
-// run-out to the farthest particle.
+// 0.07, 0.05 times the column's smaller side (m for a >= 1), the run-out within 10 % of the
+// next coarser one's. The log also gives the run-out to the farthest particle.
 
 /// The contacts' coefficient of rolling resistance mu_r in `collapse`, chosen from the
 /// a = 3 column at l0 = 0.1 m (docs/verification.md, "collapse"): the deposit's toe was
@@ -477,9 +477,13 @@ std::vector<Row> run_collapse(bool quick) {
   std::vector<Row> rows;
   const double width = 1.0;
   const std::vector<double> ratios = quick ? std::vector<double>{1.0} : std::vector<double>{0.5, 1, 2, 3, 4, 6};
-  const std::vector<double> resolutions = quick ? std::vector<double>{0.1} : std::vector<double>{0.1, 0.07, 0.05};
+  const std::vector<double> spacings = quick ? std::vector<double>{0.1} : std::vector<double>{0.1, 0.07, 0.05};
   for (double a : ratios) {
     const double height = a * width;
+    // The spacings resolve the column's smaller side, width or height, alike: 10, 14 and
+    // 20 spacings.
+    std::vector<double> resolutions;
+    for (double f : spacings) resolutions.push_back(f * std::min(width, height));
     const double law = a < 2.3 ? 1.2 * a : 1.9 * std::pow(a, 2.0 / 3.0);
     double coarser_runout = 0.0;
     for (double l0 : resolutions) {
