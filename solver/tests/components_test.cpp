@@ -334,6 +334,23 @@ TEST(ContactForces, BoundTheStepByTheContactSpringsAndHoldTheirEnergy) {
   EXPECT_EQ(contact.stored_energy(*s), s->contact->spring_energy());
 }
 
+// With spin the tangential spring also turns the spins (inertia m l0^2 / 6, lever d_c / 2):
+// w_t^2 = k_t (2/m + d_c^2 / (2 I)) = 2.5 k_n / m against the normal 2 k_n / m; the rolling
+// spring adds 2 k_r / I = 2 x 2.25 k_n (d_c / 4)^2 mu_r^2 / I = 1.6875 mu_r^2 k_n / m. Without
+// a dashpot (restitution 1) the step is 0.9 x 2 / w of the stiffest mode.
+TEST(ContactForces, SpinAndRollingSpringsBoundTheStep) {
+  Scene sc = layer();
+  sc.contact.mode = ContactMode::kOn;
+  sc.contact.restitution = 1.0;
+  const double plain = state_of(sc)->contact->stable_dt(state_of(sc)->ps);
+  sc.contact.spin = true;
+  const double spin = state_of(sc)->contact->stable_dt(state_of(sc)->ps);
+  EXPECT_NEAR(spin / plain, std::sqrt(2.0 / 2.5), 1e-12);
+  sc.contact.rolling_friction = 1.0;
+  const double rolling = state_of(sc)->contact->stable_dt(state_of(sc)->ps);
+  EXPECT_NEAR(rolling / plain, std::sqrt(2.0 / (2.5 + 1.6875)), 1e-12);
+}
+
 // ---- Monitors -----------------------------------------------------------------------------
 
 TEST(Monitors, AccelerationIsTheVelocityChangeOverTheStep) {
