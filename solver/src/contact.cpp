@@ -83,8 +83,20 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
     if (4.0 * worst > skin_ * skin_) stale_ = true;
   }
   if (stale_) rebuild(ps, bonds);
+  if (!spec_.spin) {
+    sum_contacts<false, false>(ps, dt, force, torque);
+  } else if (mu_r_ > 0.0) {
+    sum_contacts<true, true>(ps, dt, force, torque);
+  } else {
+    sum_contacts<true, false>(ps, dt, force, torque);
+  }
+}
+
+template <bool kSpin, bool kRolling>
+void ContactModel::sum_contacts(const ParticleSet& ps, double dt, std::vector<Vec2>& force,
+                                std::vector<double>& torque) {
+  const auto n = static_cast<std::int64_t>(ps.size());
   const double dc = dc_, mu = mu_, zeta = zeta_, mu_r = mu_r_;
-  const bool spin = spec_.spin, rolling = mu_r > 0.0;
   // Rolling radius R_i R_j / (R_i + R_j) of two discs of diameter d_c.
   const double rr = 0.25 * dc;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
@@ -95,22 +107,25 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
     for (auto k = offset_[i]; k < offset_[i + 1]; ++k) {
       const std::int32_t j = nbr_[static_cast<std::size_t>(k)];
       double& xi = xi_[static_cast<std::size_t>(k)];
+      double rx = ps.x[j].x() - ps.x[i].x();
+      rx = periodic_.wrap(rx);
+      const double ry = ps.x[j].y() - ps.x[i].y();
+      const double d = std::sqrt(rx * rx + ry * ry);
+      const bool apart = d >= dc || d <= 0.0;
+      // Most candidates are apart with relaxed springs: they need no pair constants.
+      if (apart && xi == 0.0 && (!kRolling || roll_[static_cast<std::size_t>(k)] == 0.0)) continue;
       // Pair constants: harmonic mean of E, effective mass (a wall is infinitely heavy).
       const double ei = youngs_[static_cast<std::size_t>(ps.material[i])];
       const double ej = youngs_[static_cast<std::size_t>(ps.material[j])];
       const double kn = spec_.stiffness_factor * 2.0 * ei * ej / (ei + ej);
       const double kt = spec_.tangential_ratio * kn;
       // Rolling stiffness of Ai et al. (2011): 2.25 k_n mu_r^2 R_r^2.
-      const double kr = 2.25 * kn * mu_r * mu_r * rr * rr;
-      double rx = ps.x[j].x() - ps.x[i].x();
-      rx = periodic_.wrap(rx);
-      const double ry = ps.x[j].y() - ps.x[i].y();
-      const double d = std::sqrt(rx * rx + ry * ry);
-      if (d >= dc || d <= 0.0) {
+      const double kr = kRolling ? 2.25 * kn * mu_r * mu_r * rr * rr : 0.0;
+      if (apart) {
         // Out of touch: the springs let go of their energy.
         lost += 0.5 * 0.5 * kt * xi * xi;
         xi = 0.0;
-        if (rolling) {
+        if constexpr (kRolling) {
           double& th = roll_[static_cast<std::size_t>(k)];
           lost += 0.5 * 0.5 * kr * th * th;
           th = 0.0;
@@ -125,7 +140,7 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
       const double vn = vx * nx + vy * ny;
       // The slip rate of the contact points, d/2 out from each centre along +-n: the spins
       // (counter-clockwise) move i's point by +w_i d/2 t and j's by -w_j d/2 t.
-      const double vt = vx * tx + vy * ty - (spin ? 0.5 * d * (ps.omega[i] + ps.omega[j]) : 0.0);
+      const double vt = vx * tx + vy * ty - (kSpin ? 0.5 * d * (ps.omega[i] + ps.omega[j]) : 0.0);
       const bool wi = !ps.is_soil(static_cast<std::size_t>(i)), wj = !ps.is_soil(static_cast<std::size_t>(j));
       const double meff = wi ? ps.mass[j] : wj ? ps.mass[i] : ps.mass[i] * ps.mass[j] / (ps.mass[i] + ps.mass[j]);
       const double cn = 2.0 * zeta * std::sqrt(meff * kn);
@@ -156,8 +171,8 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
       f += Vec2(-fn * nx + ft * tx, -fn * ny + ft * ty);
       // The force ft t at i's contact point, (d/2) n from its centre: moment (d/2) ft. The
       // pair's moments cancel the moment of the pair of forces, so angular momentum is kept.
-      if (spin) tq += 0.5 * d * ft;
-      if (rolling) {
+      if constexpr (kSpin) tq += 0.5 * d * ft;
+      if constexpr (kRolling) {
         // Rolling spring on the relative rotation, the same slip rule as the tangential one.
         double& th = roll_[static_cast<std::size_t>(k)];
         const double trial_r = th + (ps.omega[i] - ps.omega[j]) * dt;
@@ -173,7 +188,7 @@ void ContactModel::compute(const ParticleSet& ps, const MpsElasticOperator& bond
       }
     }
     force[static_cast<std::size_t>(i)] += f;
-    if (spin) torque[static_cast<std::size_t>(i)] += tq;
+    if constexpr (kSpin) torque[static_cast<std::size_t>(i)] += tq;
     damp_[static_cast<std::size_t>(i)] = fd;
     damp_power_[static_cast<std::size_t>(i)] = fd.dot(ps.v[static_cast<std::size_t>(i)]);
     energy_[static_cast<std::size_t>(i)] = en;

@@ -75,6 +75,10 @@ class ContactModel {
   template <class Archive, class Self>
   static void fields(Archive& a, Self& self);
   void rebuild(const ParticleSet& ps, const MpsElasticOperator& bonds);
+  /// The pair loop of compute, for contacts through the centres or turning the spins, with
+  /// or without the rolling spring.
+  template <bool kSpin, bool kRolling>
+  void sum_contacts(const ParticleSet& ps, double dt, std::vector<Vec2>& force, std::vector<double>& torque);
 
   ContactSpec spec_;
   std::vector<double> youngs_;
