@@ -129,6 +129,85 @@ TEST(Checkpoint, ARestoredRunContinuesToTheBit) {
   }
 }
 
+// Grains that roll: a bonded block thrown along a floor wall with spinning contacts and
+// rolling resistance. Checkpoints taken while it touches the floor carry the tangential and
+// rolling springs of its contacts, so the restored run continues to the bit (with the
+// rolling springs zeroed on load, it does not).
+TEST(Checkpoint, RollingContactsContinueToTheBit) {
+  Scene s;
+  s.lattice.l0 = 0.05;
+  s.lattice.type = LatticeType::kSquare;
+  s.materials.push_back(make_material("soil", "linear_elastic", 1e6, 0.3, 1800.0, 0.0, 0.0));
+  BodySpec b;
+  b.name = "block";
+  b.material = "soil";
+  b.x_min = 0.0;
+  b.x_max = 0.1;
+  b.y_min = 0.15;
+  b.y_max = 0.25;
+  s.bodies.push_back(b);
+  WallSpec floor;
+  floor.name = "floor";
+  floor.material = "soil";
+  floor.x_min = -0.5;
+  floor.x_max = 3.0;
+  floor.y_min = -0.2;
+  floor.y_max = 0.0;
+  s.walls.push_back(floor);
+  s.domain = {-1.0, 4.0, -1.0, 1.0, false};
+  s.physics.gravity = {0.0, -9.81};
+  s.contact.mode = ContactMode::kOn;
+  s.contact.spin = true;
+  s.contact.rolling_friction = 0.2;
+  s.contact.restitution = 0.2;
+  MonitorSpec mon;
+  mon.name = "block";
+  mon.position = {0.05, 0.2};
+  s.monitors.push_back(mon);
+  s.stages = {stage(StageType::kDynamic, 1.0)};
+  auto throw_block = [](Simulation& sim) {
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      if (sim.particles().is_soil(i)) sim.particles().v[i] = Vec2(1.5, -1.0);
+  };
+  // The calls between steps at which the block touches the floor.
+  class Touches : public Observer {
+   public:
+    void between_steps(const Simulation& sim) override {
+      ++n;
+      int t = 0;
+      for (const auto q : sim.contact()->contact_count()) t += q;
+      if (t > 0) at.push_back(n);
+    }
+    long n = 0;
+    std::vector<long> at;
+  } touches;
+  {
+    Simulation a(s);
+    throw_block(a);
+    run_rest(a, s, &touches);
+  }
+  ASSERT_GT(touches.at.size(), 100u);
+  const auto& t = touches.at;
+  for (const long at : {t[t.size() / 3], t[t.size() / 2], t[t.size() - 10]}) {
+    SCOPED_TRACE(at);
+    Simulation a(s);
+    throw_block(a);
+    Recorder ra(at);
+    run_rest(a, s, &ra);
+    ASSERT_TRUE(ra.taken);
+    double spin = 0.0;
+    for (std::size_t i = 0; i < a.particles().size(); ++i) spin = std::max(spin, std::abs(a.particles().omega[i]));
+    EXPECT_GT(spin, 1.0) << "the contacts turned the block";
+    Simulation c(s);
+    c.restore(ra.bytes);
+    Recorder rc(0);
+    run_rest(c, s, &rc);
+    EXPECT_TRUE(same_state(a, c));
+    ASSERT_EQ(ra.rows.size(), rc.rows.size());
+    for (std::size_t k = 0; k < ra.rows.size(); ++k) ASSERT_TRUE(same_bits(ra.rows[k], rc.rows[k])) << "history row " << k;
+  }
+}
+
 TEST(Checkpoint, PlasticFlowLeftItsMark) {
   // The layer must yield, or the test above would not see the plastic state restored.
   const Scene s = plastic_layer(0.5);
