@@ -17,6 +17,7 @@ ContactModel::ContactModel(const ContactSpec& spec, const std::vector<double>& y
   zeta_ = spec.restitution >= 1.0 ? 0.0 : -le / std::sqrt(std::numbers::pi * std::numbers::pi + le * le);
   mu_ = std::tan(spec.friction_angle * std::numbers::pi / 180.0);
   mu_r_ = spec.spin ? spec.rolling_friction : 0.0;
+  rolling_radius_ = 0.25 * dc_;
   energy_.assign(ps.size(), 0.0);
   lost_.assign(ps.size(), 0.0);
   damp_.assign(ps.size(), Vec2::Zero());
@@ -96,9 +97,7 @@ template <bool kSpin, bool kRolling>
 void ContactModel::sum_contacts(const ParticleSet& ps, double dt, std::vector<Vec2>& force,
                                 std::vector<double>& torque) {
   const auto n = static_cast<std::int64_t>(ps.size());
-  const double dc = dc_, mu = mu_, zeta = zeta_, mu_r = mu_r_;
-  // Rolling radius R_i R_j / (R_i + R_j) of two discs of diameter d_c.
-  const double rr = 0.25 * dc;
+  const double dc = dc_, mu = mu_, zeta = zeta_, mu_r = mu_r_, rr = rolling_radius_;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec2 f = Vec2::Zero(), fd = Vec2::Zero();
@@ -119,8 +118,7 @@ void ContactModel::sum_contacts(const ParticleSet& ps, double dt, std::vector<Ve
       const double ej = youngs_[static_cast<std::size_t>(ps.material[j])];
       const double kn = spec_.stiffness_factor * 2.0 * ei * ej / (ei + ej);
       const double kt = spec_.tangential_ratio * kn;
-      // Rolling stiffness of Ai et al. (2011): 2.25 k_n mu_r^2 R_r^2.
-      const double kr = kRolling ? 2.25 * kn * mu_r * mu_r * rr * rr : 0.0;
+      const double kr = kRolling ? rolling_stiffness(kn) : 0.0;
       if (apart) {
         // Out of touch: the springs let go of their energy.
         lost += 0.5 * 0.5 * kt * xi * xi;
@@ -230,8 +228,7 @@ double ContactModel::stable_dt(const ParticleSet& ps) const {
     for (std::size_t i = 0; i < ps.size(); ++i)
       if (ps.is_soil(i)) imin = std::min(imin, ps.inertia[i]);
     const double kt = spec_.tangential_ratio * kmax;
-    const double rr = 0.25 * dc_;
-    const double kr = 2.25 * kmax * mu_r_ * mu_r_ * rr * rr;
+    const double kr = rolling_stiffness(kmax);
     const double w2 = kt * (2.0 / mmin + 0.5 * dc_ * dc_ / imin) + 2.0 * kr / imin;
     dt = std::min(dt, 0.9 * 2.0 / std::sqrt(w2));
   }

@@ -75,6 +75,9 @@ class ContactModel {
   template <class Archive, class Self>
   static void fields(Archive& a, Self& self);
   void rebuild(const ParticleSet& ps, const MpsElasticOperator& bonds);
+  /// The rolling stiffness of Ai et al. (2011) for a normal stiffness k_n:
+  /// k_r = 2.25 k_n mu_r^2 R_r^2 [N m/rad per m].
+  double rolling_stiffness(double kn) const { return 2.25 * kn * mu_r_ * mu_r_ * rolling_radius_ * rolling_radius_; }
   /// The pair loop of compute, for contacts through the centres or turning the spins, with
   /// or without the rolling spring.
   template <bool kSpin, bool kRolling>
@@ -84,6 +87,7 @@ class ContactModel {
   std::vector<double> youngs_;
   PeriodicX periodic_;
   double dc_ = 0.0, skin_ = 0.0, zeta_ = 0.0, mu_ = 0.0, mu_r_ = 0.0;
+  double rolling_radius_ = 0.0;  ///< R_r = R_i R_j / (R_i + R_j) of two discs of diameter d_c [m]
   bool stale_ = true;
   std::size_t rebuilds_ = 0;
   double rebuild_seconds_ = 0.0;
