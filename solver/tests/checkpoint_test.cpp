@@ -134,36 +134,16 @@ TEST(Checkpoint, ARestoredRunContinuesToTheBit) {
 // rolling springs of its contacts, so the restored run continues to the bit (with the
 // rolling springs zeroed on load, it does not).
 TEST(Checkpoint, RollingContactsContinueToTheBit) {
-  Scene s;
-  s.lattice.l0 = 0.05;
-  s.lattice.type = LatticeType::kSquare;
-  s.materials.push_back(make_material("soil", "linear_elastic", 1e6, 0.3, 1800.0, 0.0, 0.0));
-  BodySpec b;
-  b.name = "block";
-  b.material = "soil";
-  b.x_min = 0.0;
-  b.x_max = 0.1;
-  b.y_min = 0.15;
-  b.y_max = 0.25;
-  s.bodies.push_back(b);
-  WallSpec floor;
-  floor.name = "floor";
-  floor.material = "soil";
-  floor.x_min = -0.5;
-  floor.x_max = 3.0;
-  floor.y_min = -0.2;
-  floor.y_max = 0.0;
-  s.walls.push_back(floor);
+  Scene s = testing::block_over_floor(0.2, 0.1, 0.1, 0.15, 3.0, LatticeType::kSquare);
   s.domain = {-1.0, 4.0, -1.0, 1.0, false};
   s.physics.gravity = {0.0, -9.81};
-  s.contact.mode = ContactMode::kOn;
   s.contact.spin = true;
   s.contact.rolling_friction = 0.2;
-  s.contact.restitution = 0.2;
   MonitorSpec mon;
   mon.name = "block";
   mon.position = {0.05, 0.2};
   s.monitors.push_back(mon);
+  s.time.duration = 0.0;  // the stage's
   s.stages = {stage(StageType::kDynamic, 1.0)};
   auto throw_block = [](Simulation& sim) {
     for (std::size_t i = 0; i < sim.particles().size(); ++i)

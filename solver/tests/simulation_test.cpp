@@ -10,32 +10,13 @@
 
 #include "embank/core/error.h"
 #include "embank/solver/simulation.h"
+#include "test_scenes.h"
 
 namespace embank::solver {
 namespace {
 
-Scene block_scene(double width, double height, double l0) {
-  Scene s;
-  s.lattice.l0 = l0;
-  MaterialSpec m;
-  m.name = "soil";
-  m.youngs_modulus = 1e7;
-  m.poisson_ratio = 0.3;
-  m.density = 1800.0;
-  s.materials.push_back(m);
-  s.domain = {-10 * width, 10 * width, -10 * height, 10 * height, false};
-  BodySpec b;
-  b.name = "block";
-  b.material = "soil";
-  b.x_min = 0.0;
-  b.x_max = width;
-  b.y_min = 0.0;
-  b.y_max = height;
-  s.bodies.push_back(b);
-  s.physics.gravity = {0.0, 0.0};
-  s.time.duration = 1.0;
-  return s;
-}
+using testing::block_over_floor;
+using testing::block_scene;
 
 void randomise(Simulation& sim, double speed, unsigned seed) {
   std::mt19937_64 rng(seed);
@@ -332,29 +313,6 @@ namespace {
 struct Drop {
   double restitution = 0.0, balance = 0.0;
 };
-
-/// A block of `width` x `height` at l0 = 0.05 m with its base at y0 above a floor wall
-/// (x from -0.5 m to floor_end) of the same material, contact on with restitution e,
-/// friction 30 deg, without gravity.
-Scene block_over_floor(double e, double width, double height, double y0, double floor_end, LatticeType type) {
-  Scene s = block_scene(width, height, 0.05);
-  s.lattice.type = type;
-  s.bodies[0].y_min = y0;
-  s.bodies[0].y_max = y0 + height;
-  s.contact.mode = ContactMode::kOn;
-  s.contact.restitution = e;
-  s.contact.stiffness_factor = 0.02;
-  s.contact.friction_angle = 30.0;
-  WallSpec floor;
-  floor.name = "floor";
-  floor.material = "soil";
-  floor.x_min = -0.5;
-  floor.x_max = floor_end;
-  floor.y_min = -0.2;
-  floor.y_max = 0.0;
-  s.walls.push_back(floor);
-  return s;
-}
 
 Drop drop(double e, double height, LatticeType type) {
   {
